@@ -1,0 +1,27 @@
+"""Depth-averaged granular avalanches, landslides and debris flows for Landlab."""
+
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version
+
+from .component import ShallowGranularFlow
+from .rheology import BasalFriction
+from .rheology import Coulomb
+from .rheology import EarthPressure
+from .rheology import Hydraulic
+from .rheology import SavageHutter
+from .solver import NumericalInstabilityError
+
+try:
+    __version__ = version("landlab-granularflow")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0+unknown"
+
+__all__ = [
+    "BasalFriction",
+    "Coulomb",
+    "EarthPressure",
+    "Hydraulic",
+    "NumericalInstabilityError",
+    "SavageHutter",
+    "ShallowGranularFlow",
+]

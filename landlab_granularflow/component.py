@@ -1,0 +1,534 @@
+"""The ``ShallowGranularFlow`` Landlab component.
+
+A thin shell: it validates parameters, turns Landlab fields and node
+statuses into plain arrays for the solver, and writes the results back into
+the fields in place.
+"""
+
+import math
+import warnings
+
+import numpy as np
+from landlab import Component
+from landlab import NodeStatus
+from landlab import RasterModelGrid
+
+from . import rheology as _rheology
+from . import terrain as _terrain
+from .rheology._validate import angle_in_degrees
+from .rheology._validate import positive
+from .solver import ACTIVE
+from .solver import OPEN
+from .solver import WALL
+from .solver import FiniteVolumeSolver
+from .solver import HazardPeaks
+
+#: Default film thickness as a fraction of the thickest release (dem_metric 3.2).
+FILM_FRACTION = 5e-4
+#: Film thickness used while the grid holds no material yet, m.
+FALLBACK_FILM_THICKNESS = 1e-6
+
+
+class ShallowGranularFlow(Component):
+    r"""Simulate depth-averaged granular avalanches, landslides and debris flows.
+
+    Mass and momentum of a thin layer of granular material are integrated
+    over its depth (Savage & Hutter 1989) and solved with second-order
+    finite volumes on a :class:`~landlab.RasterModelGrid`: MUSCL
+    reconstruction with a minmod limiter, Rusanov fluxes, SSP-RK2 time
+    stepping with an adaptive CFL step, basal friction as an implicit
+    projection (material stops exactly and never reverses) and a static-face
+    lock that keeps frictional piles at rest.
+
+    **DEM mode** (``reference_slope=None``, the default) runs on the real
+    terrain with a metric-consistent Cartesian formulation: distances and
+    volumes are horizontal, the state is the vertical thickness
+    :math:`H = h / \cos\theta` and the horizontal components :math:`u` of the
+    bed-tangent velocity, and gravity, pressure and friction are projected
+    with the surface metric (the variables of Hergarten & Robl 2015), so a
+    mass on any plane moves a horizontal distance equal to its along-slope
+    distance times :math:`\cos\theta`:
+
+    .. math::
+
+        \partial_t H + \nabla\cdot(H u) = 0
+
+        \partial_t (H u) + \nabla\cdot(H u\otimes u) =
+            G^{-1}\left(-g H \nabla b - \nabla\cdot\Pi\right)
+            - c^2 (u^T \nabla\nabla b\, u) H \nabla b - T_b
+
+    with :math:`c = \cos\theta`, :math:`G^{-1} = I - c^2 \nabla b \nabla b^T`,
+    :math:`\Pi = \tfrac12 g c^2 H^2\,\mathrm{diag}(K_x, K_y)` and the basal
+    traction :math:`T_b` along the 3-D velocity.
+
+    **Reference-plane mode** (``reference_slope=theta``) is the classical
+    Savage-Hutter setting of the seed paper's Eq. (1): the grid's x axis
+    points down a plane inclined at :math:`\theta`, and
+    ``topographic__elevation`` is a small bed :math:`b` above that plane.
+
+    The lateral stress closure (``rheology``) gives the earth-pressure
+    coefficients :math:`K_x, K_y`; the basal law (``basal_friction``) gives
+    :math:`T_b`. Both can be named by a string or passed as objects from
+    :mod:`landlab_granularflow.rheology`.
+
+    Boundaries follow Landlab's node status: closed nodes are walls that
+    reflect the flow, fixed-value and fixed-gradient nodes are open and let
+    material leave; the volume that leaves is accounted in
+    :attr:`volume_outflow`. Open boundary nodes hold no material.
+
+    Examples
+    --------
+    A pile released on a 30 degree reference plane inside walls:
+
+    >>> import numpy as np
+    >>> from landlab import RasterModelGrid
+    >>> from landlab_granularflow import ShallowGranularFlow
+    >>> grid = RasterModelGrid((5, 8), xy_spacing=1.0)
+    >>> grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    >>> _ = grid.add_zeros("topographic__elevation", at="node")
+    >>> h = grid.add_zeros("granular_flow__depth", at="node")
+    >>> h[grid.core_nodes[grid.x_of_node[grid.core_nodes] == 2.0]] = 1.0
+    >>> flow = ShallowGranularFlow(
+    ...     grid, rheology="hydraulic", basal_friction_angle=20.0, reference_slope=30.0
+    ... )
+    >>> flow.run_one_step(0.5)
+    >>> flow.elapsed_time
+    0.5
+    >>> round(flow.total_volume, 10)
+    3.0
+    >>> bool(grid.at_node["granular_flow__x_velocity"].max() > 0.5)
+    True
+
+    References
+    ----------
+    **Required Software Citation(s) Specific to this Component**
+
+    None Listed
+
+    **Additional References**
+
+    Savage, S. B., Hutter, K. (1989). The motion of a finite mass of granular
+    material down a rough incline. Journal of Fluid Mechanics 199, 177-215.
+    https://doi.org/10.1017/S0022112089000340
+
+    Hergarten, S., Robl, J. (2015). Modelling rapid mass movements using the
+    shallow water equations in Cartesian coordinates. Natural Hazards and
+    Earth System Sciences 15, 671-685.
+    https://doi.org/10.5194/nhess-15-671-2015
+
+    Mangeney-Castelnau, A., Vilotte, J.-P., Bristeau, M.-O., Perthame, B.,
+    Bouchut, F., Simeoni, C., Yerneni, S. (2003). Numerical modeling of
+    avalanches based on Saint Venant equations using a kinetic scheme.
+    Journal of Geophysical Research 108(B11), 2527.
+    https://doi.org/10.1029/2002JB002024
+    """
+
+    _name = "ShallowGranularFlow"
+
+    _unit_agnostic = False
+
+    _cite_as = """@article{savage1989motion,
+  author = {Savage, S. B. and Hutter, K.},
+  title = {The motion of a finite mass of granular material down a rough incline},
+  journal = {Journal of Fluid Mechanics},
+  volume = {199},
+  pages = {177--215},
+  year = {1989},
+  doi = {10.1017/S0022112089000340}
+}"""
+
+    _info = {
+        "topographic__elevation": {
+            "dtype": float,
+            "intent": "in",
+            "optional": False,
+            "units": "m",
+            "mapping": "node",
+            "doc": "Land surface topographic elevation",
+        },
+        "granular_flow__depth": {
+            "dtype": float,
+            "intent": "inout",
+            "optional": False,
+            "units": "m",
+            "mapping": "node",
+            "doc": "Bed-normal thickness of the granular flow or deposit",
+        },
+        "granular_flow__x_velocity": {
+            "dtype": float,
+            "intent": "out",
+            "optional": False,
+            "units": "m/s",
+            "mapping": "node",
+            "doc": "Depth-averaged granular flow velocity, x component",
+        },
+        "granular_flow__y_velocity": {
+            "dtype": float,
+            "intent": "out",
+            "optional": False,
+            "units": "m/s",
+            "mapping": "node",
+            "doc": "Depth-averaged granular flow velocity, y component",
+        },
+        "granular_flow__max_depth": {
+            "dtype": float,
+            "intent": "out",
+            "optional": False,
+            "units": "m",
+            "mapping": "node",
+            "doc": "Peak bed-normal granular flow depth since the start of the run",
+        },
+        "granular_flow__max_speed": {
+            "dtype": float,
+            "intent": "out",
+            "optional": False,
+            "units": "m/s",
+            "mapping": "node",
+            "doc": "Peak granular flow speed since the start of the run",
+        },
+        "granular_flow__max_pressure": {
+            "dtype": float,
+            "intent": "out",
+            "optional": False,
+            "units": "Pa",
+            "mapping": "node",
+            "doc": "Peak dynamic pressure of the granular flow, density times speed squared",
+        },
+        "granular_flow__max_momentum_flux": {
+            "dtype": float,
+            "intent": "out",
+            "optional": False,
+            "units": "m3/s2",
+            "mapping": "node",
+            "doc": "Peak granular flow momentum flux, depth times speed squared",
+        },
+        "granular_flow__arrival_time": {
+            "dtype": float,
+            "intent": "out",
+            "optional": False,
+            "units": "s",
+            "mapping": "node",
+            "doc": "Time at which the granular flow depth first exceeded the arrival depth",
+        },
+    }
+
+    def __init__(
+        self,
+        grid,
+        *,
+        rheology="savage_hutter",
+        basal_friction="coulomb",
+        basal_friction_angle=20.0,
+        internal_friction_angle=30.0,
+        reference_slope=None,
+        density=2000.0,
+        cfl=0.4,
+        gravity=9.81,
+        pressure_form="seed",
+        centripetal_friction=True,
+        hydrostatic_reconstruction=False,
+        film_thickness=None,
+        arrival_depth=0.01,
+    ):
+        """
+        Parameters
+        ----------
+        grid : RasterModelGrid
+            The grid; needs ``topographic__elevation`` and
+            ``granular_flow__depth`` at nodes.
+        rheology : str or EarthPressure, optional
+            Lateral stress closure: ``"savage_hutter"`` (active/passive earth
+            pressure) or ``"hydraulic"`` (K = 1), or an
+            :class:`~landlab_granularflow.rheology.EarthPressure` instance.
+        basal_friction : str or BasalFriction, optional
+            Basal friction law: ``"coulomb"``, or a
+            :class:`~landlab_granularflow.rheology.BasalFriction` instance.
+        basal_friction_angle : float or array_like, optional
+            Bed friction angle delta, degrees; Coulomb ``mu = tan(delta)``.
+            One value per node gives a friction map.
+        internal_friction_angle : float, optional
+            Internal friction angle phi, degrees (Savage-Hutter).
+        reference_slope : float or None, optional
+            Inclination of the reference plane, degrees. ``None`` (default)
+            runs on the DEM itself.
+        density : float, optional
+            Bulk density, kg/m^3 (for the pressure map).
+        cfl : float, optional
+            Courant number of the adaptive step, in (0, 0.5].
+        gravity : float, optional
+            Gravitational acceleration, m/s^2.
+        pressure_form : {"seed", "conservative"}, optional
+            Where K enters the pressure term: outside the gradient (the seed
+            paper's Eq. 1; robust when K switches between cells) or inside
+            the face flux. Identical for a uniform K.
+        centripetal_friction : bool, optional
+            Add the centripetal acceleration on curved beds to the normal
+            stress that feeds friction (DEM mode).
+        hydrostatic_reconstruction : bool, optional
+            Well-balanced treatment of the bed for lakes at rest
+            (reference-plane mode only: on steep DEMs it clips gravity).
+        film_thickness : float or None, optional
+            Thickness below which material counts as a dry film, m; default
+            5e-4 times the thickest release, fixed at the first step.
+        arrival_depth : float, optional
+            Depth that defines the arrival time, m.
+        """
+        super().__init__(grid)
+        if not isinstance(grid, RasterModelGrid):
+            raise ValueError(
+                f"ShallowGranularFlow needs a RasterModelGrid (got {type(grid).__name__})"
+            )
+        self._gravity = positive(gravity, "gravity")
+        self._density = positive(density, "density")
+        self._cfl = positive(cfl, "cfl")
+        if self._cfl > 0.5:
+            raise ValueError(f"cfl must be in (0, 0.5] for positivity (got {cfl!r})")
+        self._arrival_depth = positive(arrival_depth, "arrival_depth")
+        self._film = None if film_thickness is None else positive(film_thickness, "film_thickness")
+        if pressure_form not in ("seed", "conservative"):
+            raise ValueError(
+                f"pressure_form must be 'seed' or 'conservative' (got {pressure_form!r})"
+            )
+        self._pressure_form = pressure_form
+        self._centripetal = bool(centripetal_friction)
+        if reference_slope is not None:
+            reference_slope = float(angle_in_degrees(reference_slope, "reference_slope"))
+        elif hydrostatic_reconstruction:
+            raise ValueError(
+                "hydrostatic_reconstruction needs reference_slope: on a DEM the "
+                "first-order bed step clips gravity on steep slopes"
+            )
+        self._reference_slope = reference_slope
+        self._well_balanced = bool(hydrostatic_reconstruction)
+
+        parameters = {
+            "basal_friction_angle": basal_friction_angle,
+            "internal_friction_angle": internal_friction_angle,
+        }
+        self._earth_pressure = _rheology.build(
+            rheology, _rheology.EarthPressure, "rheology", **parameters
+        )
+        self._basal = _rheology.build(
+            basal_friction, _rheology.BasalFriction, "basal_friction", **parameters
+        )
+
+        had_arrival = grid.has_field("granular_flow__arrival_time", at="node")
+        self.initialize_output_fields()
+        if not had_arrival:
+            grid.at_node["granular_flow__arrival_time"].fill(np.nan)
+
+        self._time = 0.0
+        self._outflow = 0.0
+        self._last_step = 0.0
+        self._steps = 0
+        self._geometry_key = None
+        self._solver = None
+        self._peaks = HazardPeaks(
+            *(
+                grid.at_node[f"granular_flow__{name}"]
+                for name in (
+                    "max_depth",
+                    "max_speed",
+                    "max_pressure",
+                    "max_momentum_flux",
+                    "arrival_time",
+                )
+            ),
+            density=self._density,
+            arrival_depth=self._arrival_depth,
+        )
+
+    @property
+    def elapsed_time(self):
+        """Simulated time since the component was created, s."""
+        return self._time
+
+    @property
+    def total_volume(self):
+        """Volume of material on the grid, m^3 (``sum h / cos(theta) dA``)."""
+        return float(np.sum(self._vertical_thickness()[self._active_nodes()])) * self._cell_area
+
+    @property
+    def volume_outflow(self):
+        """Volume that has left through open boundaries, m^3."""
+        return self._outflow
+
+    @property
+    def last_substep(self):
+        """Length of the last internal time step, s."""
+        return self._last_step
+
+    @property
+    def substeps(self):
+        """Number of internal SSP-RK2 steps taken so far."""
+        return self._steps
+
+    @property
+    def film_thickness(self):
+        """Thickness below which material counts as a dry film, m (None until set)."""
+        return self._film
+
+    @property
+    def earth_pressure(self):
+        """The lateral stress closure in use."""
+        return self._earth_pressure
+
+    @property
+    def basal_friction(self):
+        """The basal friction law in use."""
+        return self._basal
+
+    @property
+    def reference_slope(self):
+        """Inclination of the reference plane, degrees, or None in DEM mode."""
+        return self._reference_slope
+
+    @property
+    def parameters(self):
+        """Every setting of the run, for metadata (rheology parameters included)."""
+        return {
+            "rheology": getattr(self._earth_pressure, "name", type(self._earth_pressure).__name__),
+            "basal_friction": getattr(self._basal, "name", type(self._basal).__name__),
+            **{f"rheology_{k}": v for k, v in self._earth_pressure.parameters().items()},
+            **{f"basal_{k}": v for k, v in self._basal.parameters().items()},
+            "reference_slope": self._reference_slope,
+            "density": self._density,
+            "cfl": self._cfl,
+            "gravity": self._gravity,
+            "pressure_form": self._pressure_form,
+            "centripetal_friction": self._centripetal,
+            "hydrostatic_reconstruction": self._well_balanced,
+            "film_thickness": self._film,
+            "arrival_depth": self._arrival_depth,
+        }
+
+    def calc_time_step(self):
+        """Largest stable internal step for the current state, s (inf if dry)."""
+        self._prepare()
+        return self._solver.stable_time_step()
+
+    def run_one_step(self, dt):
+        """Advance the flow by exactly ``dt`` seconds.
+
+        Internally the step is split into adaptive CFL sub-steps. The depth
+        and velocity fields are read at the start (so a driver may change
+        them between calls) and written at the end.
+
+        Parameters
+        ----------
+        dt : float
+            Duration, s (>= 0).
+        """
+        dt = float(dt)
+        if not math.isfinite(dt) or dt < 0.0:
+            raise ValueError(f"dt must be a finite, non-negative number of seconds (got {dt!r})")
+        self._prepare()
+        self._peaks.update(self._time, self._solver)
+        if dt == 0.0:
+            return
+        steps, outflow, last = self._solver.advance(dt, start_time=self._time, peaks=self._peaks)
+        self._time += dt
+        self._outflow += outflow
+        self._last_step = last
+        self._steps += steps
+        self._store_state()
+
+    # -- fields <-> solver ------------------------------------------------
+
+    @property
+    def _cell_area(self):
+        return self._grid.dx * self._grid.dy
+
+    def _active_nodes(self):
+        return self._grid.status_at_node == NodeStatus.CORE
+
+    def _node_kind(self):
+        status = self._grid.status_at_node
+        if np.any(status == NodeStatus.LOOPED):
+            raise ValueError("ShallowGranularFlow does not support looped boundaries")
+        kind = np.full(status.shape, OPEN, dtype=np.int8)
+        kind[status == NodeStatus.CORE] = ACTIVE
+        kind[status == NodeStatus.CLOSED] = WALL
+        return kind.reshape(self._grid.shape)
+
+    def _vertical_thickness(self):
+        depth = self._grid.at_node["granular_flow__depth"]
+        if self._solver is None:
+            return depth / self._cosine_of_bed()
+        return depth / self._solver.terrain.cosine
+
+    def _cosine_of_bed(self):
+        return self._build_terrain(self._node_kind()).cosine
+
+    def _build_terrain(self, kind):
+        grid = self._grid
+        z = grid.at_node["topographic__elevation"].reshape(grid.shape)
+        if self._reference_slope is None:
+            return _terrain.dem_terrain(z, kind, grid.dx, grid.dy, self._gravity)
+        return _terrain.reference_plane_terrain(
+            z, kind, grid.dx, grid.dy, self._gravity, self._reference_slope, self._well_balanced
+        )
+
+    def _prepare(self):
+        """(Re)build geometry if the DEM or the statuses changed; load the state."""
+        grid = self._grid
+        z = grid.at_node["topographic__elevation"]
+        key = (grid.bc_set_code, z.tobytes())
+        if key != self._geometry_key:
+            kind = self._node_kind()
+            terrain = self._build_terrain(kind)
+            if self._solver is None:
+                self._solver = FiniteVolumeSolver(
+                    kind,
+                    (grid.dx, grid.dy),
+                    terrain,
+                    self._earth_pressure,
+                    self._basal,
+                    cfl=self._cfl,
+                    film_thickness=self._film or FALLBACK_FILM_THICKNESS,
+                    pressure_form=self._pressure_form,
+                    hydrostatic_reconstruction=self._well_balanced,
+                    centripetal_friction=self._centripetal,
+                )
+            else:
+                self._solver.set_geometry(kind, terrain)
+            self._geometry_key = key
+        self._load_state()
+
+    def _load_state(self):
+        grid = self._grid
+        depth = grid.at_node["granular_flow__depth"]
+        if not np.all(np.isfinite(depth)) or np.any(depth < 0.0):
+            bad = np.flatnonzero(~(depth >= 0.0))[0]
+            raise ValueError(
+                f"granular_flow__depth must be finite and >= 0 (node {bad}: {depth[bad]!r})"
+            )
+        active = self._solver.kind == ACTIVE
+        outside = (depth > 0.0) & ~active
+        if np.any(outside):
+            lost = float(np.sum(depth[outside] / self._solver.terrain.cosine[outside]))
+            warnings.warn(
+                f"{np.count_nonzero(outside)} boundary node(s) hold material "
+                f"({lost * self._cell_area:.6g} m3); boundary nodes carry no material, "
+                "so it is removed",
+                stacklevel=3,
+            )
+            depth[outside] = 0.0
+        if self._film is None and depth.max() > 0.0:
+            self._film = FILM_FRACTION * float(depth.max())
+            self._solver.film_thickness = self._film
+        self._solver.set_state(
+            depth / self._solver.terrain.cosine,
+            grid.at_node["granular_flow__x_velocity"],
+            grid.at_node["granular_flow__y_velocity"],
+        )
+
+    def _store_state(self):
+        grid = self._grid
+        np.multiply(
+            self._solver.thickness,
+            self._solver.terrain.cosine,
+            out=grid.at_node["granular_flow__depth"],
+        )
+        grid.at_node["granular_flow__x_velocity"][:] = self._solver.u
+        grid.at_node["granular_flow__y_velocity"][:] = self._solver.v

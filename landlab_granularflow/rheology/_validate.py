@@ -1,0 +1,60 @@
+"""Checks shared by the rheology classes."""
+
+import numpy as np
+
+
+def angle_in_degrees(value, name, upper=90.0):
+    """Return ``value`` as a float array of angles, checked to lie in [0, upper).
+
+    Parameters
+    ----------
+    value : float or array_like of float
+        Angle(s) in degrees.
+    name : str
+        Name of the parameter, for the error message.
+    upper : float, optional
+        Exclusive upper bound, degrees.
+
+    Returns
+    -------
+    ndarray of float
+        A 0-d array for a scalar, else a 1-d array.
+
+    Examples
+    --------
+    >>> float(angle_in_degrees(30, "phi"))
+    30.0
+    >>> angle_in_degrees(95.0, "phi")
+    Traceback (most recent call last):
+    ...
+    ValueError: phi must be an angle in degrees in [0, 90) (got 95.0)
+    """
+    angle = np.asarray(value, dtype=float)
+    if angle.ndim > 1:
+        angle = angle.ravel()
+    if angle.size == 0 or not np.all(np.isfinite(angle)):
+        raise ValueError(f"{name} must be a finite angle in degrees (got {value!r})")
+    if np.any(angle < 0.0) or np.any(angle >= upper):
+        bad = angle[(angle < 0.0) | (angle >= upper)].flat[0]
+        raise ValueError(
+            f"{name} must be an angle in degrees in [0, {upper:g}) (got {float(bad)!r})"
+        )
+    return angle
+
+
+def positive(value, name):
+    """Return ``value`` as a float, checked to be finite and > 0.
+
+    Examples
+    --------
+    >>> positive(2, "rate")
+    2.0
+    >>> positive(0.0, "rate")
+    Traceback (most recent call last):
+    ...
+    ValueError: rate must be a positive number (got 0.0)
+    """
+    number = float(value)
+    if not np.isfinite(number) or number <= 0.0:
+        raise ValueError(f"{name} must be a positive number (got {value!r})")
+    return number

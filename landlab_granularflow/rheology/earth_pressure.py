@@ -1,0 +1,282 @@
+"""Lateral stress closures: the earth-pressure coefficients ``K_x, K_y``.
+
+``K = p_xx / p_zz`` is the ratio of a bed-parallel normal stress to the
+bed-normal one. The depth-integrated lateral pressure is ``1/2 K g_n h^2``.
+
+A closure is a small object with validated parameters and one method,
+:meth:`EarthPressure.coefficients`, that fills whole arrays of ``K_x`` and
+``K_y`` from the velocity gradients. The solver takes the object and never
+asks for its name, so a new closure is a new subclass and nothing else.
+"""
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ._validate import angle_in_degrees
+from ._validate import positive
+
+
+class EarthPressure:
+    """Interface of a lateral stress closure.
+
+    A subclass declared with ``name="..."`` can be selected by that string.
+
+    Attributes
+    ----------
+    needs_velocity_gradients : bool
+        If True the solver computes the velocity gradients every stage and
+        passes them to :meth:`coefficients`.
+    """
+
+    needs_velocity_gradients = False
+    registry = {}
+
+    def __init_subclass__(cls, *, name=None, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if name is not None:
+            EarthPressure.registry[name] = cls
+            cls.name = name
+
+    def coefficients(self, gradients, kx, ky):
+        """Fill ``kx`` and ``ky`` (arrays of shape ``(n_nodes,)``).
+
+        Parameters
+        ----------
+        gradients : ndarray of float, shape (4, n_nodes)
+            ``du/dx, du/dy, dv/dx, dv/dy`` at nodes, 1/s (zero at dry nodes).
+        kx, ky : ndarray of float, shape (n_nodes,)
+            Output earth-pressure coefficients.
+        """
+        raise NotImplementedError
+
+    def parameters(self):
+        """Dictionary of the closure's parameters, for metadata."""
+        return {}
+
+
+class Hydraulic(EarthPressure, name="hydraulic"):
+    """Hydrostatic lateral stress, ``K_x = K_y = 1`` (shallow-water model).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> kx, ky = np.zeros(3), np.zeros(3)
+    >>> Hydraulic().coefficients(None, kx, ky)
+    >>> kx, ky
+    (array([1., 1., 1.]), array([1., 1., 1.]))
+    """
+
+    def coefficients(self, gradients, kx, ky):
+        kx.fill(1.0)
+        ky.fill(1.0)
+
+
+def savage_hutter_coefficients(internal_friction_angle, basal_friction_angle):
+    """Active and passive earth-pressure coefficients of Savage & Hutter.
+
+    Eq. (2a, 2b) of the seed paper (Savage & Hutter 1989; Hutter et al.
+    1993)::
+
+        K_x = 2 sec^2(phi) [1 -/+ sqrt(1 - cos^2(phi) / cos^2(delta))] - 1
+        K_y(K_x) = 1/2 [K_x + 1 -/+ sqrt((K_x - 1)^2 + 4 tan^2(delta))]
+
+    upper signs active (extension), lower passive (compression).
+
+    Parameters
+    ----------
+    internal_friction_angle, basal_friction_angle : float or ndarray
+        ``phi`` and ``delta`` in degrees, ``delta <= phi``.
+
+    Returns
+    -------
+    dict of ndarray
+        ``kx_active``, ``kx_passive`` and the four ``K_y`` branches
+        ``ky_active_of_kx_active``, ``ky_passive_of_kx_active``,
+        ``ky_active_of_kx_passive``, ``ky_passive_of_kx_passive``.
+
+    Examples
+    --------
+    Rankine's values for ``delta = 0``:
+
+    >>> k = savage_hutter_coefficients(30.0, 0.0)
+    >>> round(float(k["kx_active"]), 4), round(float(k["kx_passive"]), 4)
+    (0.3333, 3.0)
+    """
+    phi = np.radians(internal_friction_angle)
+    delta = np.radians(basal_friction_angle)
+    root = np.sqrt(np.maximum(1.0 - np.cos(phi) ** 2 / np.cos(delta) ** 2, 0.0))
+    sec2 = 1.0 / np.cos(phi) ** 2
+    kx_act = 2.0 * sec2 * (1.0 - root) - 1.0
+    kx_pas = 2.0 * sec2 * (1.0 + root) - 1.0
+
+    def ky(kx, sign):
+        return 0.5 * (kx + 1.0 + sign * np.sqrt((kx - 1.0) ** 2 + 4.0 * np.tan(delta) ** 2))
+
+    return {
+        "kx_active": kx_act,
+        "kx_passive": kx_pas,
+        "ky_active_of_kx_active": ky(kx_act, -1.0),
+        "ky_passive_of_kx_active": ky(kx_act, 1.0),
+        "ky_active_of_kx_passive": ky(kx_pas, -1.0),
+        "ky_passive_of_kx_passive": ky(kx_pas, 1.0),
+    }
+
+
+class SavageHutter(EarthPressure, name="savage_hutter"):
+    """Savage-Hutter active/passive earth pressure.
+
+    ``K`` is active where the material extends and passive where it is
+    compressed. The switch is regularised,
+    ``t = tanh(rate / strain_rate_scale)``, with ``K = K_rest - t (K_rest -
+    K_act)`` for ``t > 0`` and ``K = K_rest - t (K_pas - K_rest)`` for
+    ``t < 0``, so ``K`` passes continuously through ``K_rest`` at rest.
+
+    Parameters
+    ----------
+    internal_friction_angle : float
+        ``phi``, degrees, in [0, 90).
+    basal_friction_angle : float or array_like of float
+        ``delta``, degrees, ``delta <= phi`` (a node array gives a map of K).
+    switch : {"divergence", "componentwise"}, optional
+        ``"divergence"`` (Iverson & Denlinger 2001; Titan2D): one ``K_x``
+        branch for both directions, chosen by the sign of ``du/dx + dv/dy``;
+        independent of the grid's orientation, hence the default.
+        ``"componentwise"`` (Savage & Hutter 1991; Gray et al. 1999): ``K_x``
+        by the sign of ``du/dx`` and ``K_y`` from Eq. (2b) by the sign of
+        ``dv/dy``; depends on the grid axes.
+    strain_rate_scale : float, optional
+        Width of the regularised switch, 1/s.
+    rest_coefficient : float, optional
+        ``K_rest``; default the mean of the active and passive ``K_x``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sh = SavageHutter(internal_friction_angle=35.0, basal_friction_angle=25.0)
+    >>> gradients = np.zeros((4, 2))
+    >>> gradients[0] = [1.0, -1.0]   # du/dx: extension, compression
+    >>> kx, ky = np.empty(2), np.empty(2)
+    >>> sh.coefficients(gradients, kx, ky)
+    >>> np.round(kx, 4)
+    array([0.7052, 3.2559])
+    >>> SavageHutter(internal_friction_angle=20.0, basal_friction_angle=25.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: basal_friction_angle (25.0 degrees) must not exceed internal_friction_angle (20.0 degrees) for Savage-Hutter earth pressure
+    """
+
+    needs_velocity_gradients = True
+    _SWITCHES = {"divergence": 0, "componentwise": 1}
+
+    def __init__(
+        self,
+        *,
+        internal_friction_angle=30.0,
+        basal_friction_angle=20.0,
+        switch="divergence",
+        strain_rate_scale=1e-3,
+        rest_coefficient=None,
+    ):
+        phi = angle_in_degrees(internal_friction_angle, "internal_friction_angle")
+        if phi.ndim:
+            raise ValueError("internal_friction_angle must be a single angle")
+        delta = angle_in_degrees(basal_friction_angle, "basal_friction_angle")
+        if np.any(delta > phi):
+            raise ValueError(
+                f"basal_friction_angle ({float(delta.max())} degrees) must not exceed "
+                f"internal_friction_angle ({float(phi)} degrees) for Savage-Hutter "
+                "earth pressure"
+            )
+        if switch not in self._SWITCHES:
+            raise ValueError(
+                f"switch must be one of {sorted(self._SWITCHES)} (got {switch!r})"
+            )
+        self._phi = float(phi)
+        self._delta = delta
+        self._switch = switch
+        self._rate = positive(strain_rate_scale, "strain_rate_scale")
+        k = savage_hutter_coefficients(phi, delta)
+        self._table = np.atleast_2d(
+            np.stack(
+                [
+                    k["kx_active"],
+                    k["kx_passive"],
+                    k["ky_active_of_kx_active"],
+                    k["ky_passive_of_kx_active"],
+                    k["ky_active_of_kx_passive"],
+                    k["ky_passive_of_kx_passive"],
+                ]
+            ).reshape(6, -1)
+        )
+        if rest_coefficient is None:
+            self._rest = 0.5 * (self._table[0] + self._table[1])
+        else:
+            self._rest = np.full(self._table.shape[1], positive(rest_coefficient, "rest_coefficient"))
+
+    @property
+    def active_coefficient(self):
+        """``K_x`` in extension (scalar or array)."""
+        return _scalar_if_single(self._table[0])
+
+    @property
+    def passive_coefficient(self):
+        """``K_x`` in compression (scalar or array)."""
+        return _scalar_if_single(self._table[1])
+
+    def coefficients(self, gradients, kx, ky):
+        _savage_hutter_kernel(
+            gradients,
+            self._table,
+            self._rest,
+            self._rate,
+            self._SWITCHES[self._switch],
+            kx,
+            ky,
+        )
+
+    def parameters(self):
+        return {
+            "internal_friction_angle": self._phi,
+            "basal_friction_angle": _scalar_if_single(self._delta),
+            "switch": self._switch,
+            "strain_rate_scale": self._rate,
+            "rest_coefficient": _scalar_if_single(self._rest),
+        }
+
+
+def _scalar_if_single(values):
+    values = np.asarray(values, dtype=float)
+    return float(values.ravel()[0]) if values.size == 1 else values
+
+
+@nb.njit(inline="always", cache=True)
+def _blend(t, rest, active, passive):
+    if t >= 0.0:
+        return rest - t * (rest - active)
+    return rest - t * (passive - rest)
+
+
+@nb.njit(parallel=True, cache=True, nogil=True)
+def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky):
+    n = kx.size
+    uniform = table.shape[1] == 1
+    for i in nb.prange(n):
+        j = 0 if uniform else i
+        if componentwise:
+            tx = math.tanh(gradients[0, i] / rate)
+            k_x = _blend(tx, rest[j], table[0, j], table[1, j])
+            # The K_y branches follow the K_x actually chosen (AvaFrame's four
+            # combinations), interpolated in the same way as K_x.
+            wx = 0.5 * (1.0 - tx)
+            ky_act = (1.0 - wx) * table[2, j] + wx * table[4, j]
+            ky_pas = (1.0 - wx) * table[3, j] + wx * table[5, j]
+            ty = math.tanh(gradients[3, i] / rate)
+            kx[i] = k_x
+            ky[i] = _blend(ty, 0.5 * (ky_act + ky_pas), ky_act, ky_pas)
+        else:
+            t = math.tanh((gradients[0, i] + gradients[3, i]) / rate)
+            k = _blend(t, rest[j], table[0, j], table[1, j])
+            kx[i] = k
+            ky[i] = k
