@@ -27,6 +27,8 @@ from .solver import HazardPeaks
 FILM_FRACTION = 5e-4
 #: Film thickness used while the grid holds no material yet, m.
 FALLBACK_FILM_THICKNESS = 1e-6
+#: Fields that carry the flow state between calls of ``run_one_step``.
+STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
 
 
 class ShallowGranularFlow(Component):
@@ -323,6 +325,7 @@ class ShallowGranularFlow(Component):
         self._steps = 0
         self._geometry_key = None
         self._solver = None
+        self._written = None
         self._peaks = HazardPeaks(
             *(
                 grid.at_node[f"granular_flow__{name}"]
@@ -346,7 +349,7 @@ class ShallowGranularFlow(Component):
     @property
     def total_volume(self):
         """Volume of material on the grid, m^3 (``sum h / cos(theta) dA``)."""
-        return float(np.sum(self._vertical_thickness()[self._active_nodes()])) * self._cell_area
+        return float(np.sum(self._vertical_thickness()[self._active_nodes()]) * self._cell_area)
 
     @property
     def volume_outflow(self):
@@ -437,7 +440,7 @@ class ShallowGranularFlow(Component):
 
     @property
     def _cell_area(self):
-        return self._grid.dx * self._grid.dy
+        return float(self._grid.dx * self._grid.dy)
 
     def _active_nodes(self):
         return self._grid.status_at_node == NodeStatus.CORE
@@ -493,11 +496,26 @@ class ShallowGranularFlow(Component):
             else:
                 self._solver.set_geometry(kind, terrain)
             self._geometry_key = key
+            self._written = None
         self._load_state()
 
     def _load_state(self):
+        """Load depth and velocity into the solver unless they are as last written.
+
+        The solver's vertical thickness is the exact state; converting
+        ``h = c H`` back and forth every call would add round-off, so the
+        fields are read again only when a driver has changed them.
+        """
         grid = self._grid
-        depth = grid.at_node["granular_flow__depth"]
+        fields = [
+            grid.at_node[name]
+            for name in STATE_FIELDS
+        ]
+        if self._written is not None and all(
+            np.array_equal(f, w) for f, w in zip(fields, self._written, strict=True)
+        ):
+            return
+        depth = fields[0]
         if not np.all(np.isfinite(depth)) or np.any(depth < 0.0):
             bad = np.flatnonzero(~(depth >= 0.0))[0]
             raise ValueError(
@@ -517,11 +535,7 @@ class ShallowGranularFlow(Component):
         if self._film is None and depth.max() > 0.0:
             self._film = FILM_FRACTION * float(depth.max())
             self._solver.film_thickness = self._film
-        self._solver.set_state(
-            depth / self._solver.terrain.cosine,
-            grid.at_node["granular_flow__x_velocity"],
-            grid.at_node["granular_flow__y_velocity"],
-        )
+        self._solver.set_state(depth / self._solver.terrain.cosine, fields[1], fields[2])
 
     def _store_state(self):
         grid = self._grid
@@ -532,3 +546,7 @@ class ShallowGranularFlow(Component):
         )
         grid.at_node["granular_flow__x_velocity"][:] = self._solver.u
         grid.at_node["granular_flow__y_velocity"][:] = self._solver.v
+        self._written = [
+            grid.at_node[name].copy()
+            for name in STATE_FIELDS
+        ]

@@ -177,20 +177,25 @@ def _face_geometry(elevation, usable, tangential_slope, axis, spacing):
     """``c_f^2`` and ``nu_f = 1 - c_f^2 s_n^2`` on the faces along ``axis``.
 
     The normal slope is exact along the face, the tangential one the mean of
-    the two nodes' central slopes. Returned in node layout (face ``i`` lies
-    above node ``i``); unused and wall faces hold ``c_f = 1``.
+    the two nodes' central slopes. On a face to a wall the inner node's own
+    slopes are used, so that the mirrored pressure there balances the
+    pressure on the inner faces. Returned in node layout (face ``i`` lies
+    above node ``i``); unused faces hold ``c_f = 1``.
     """
-    n_rows, n_cols = elevation.shape
+    if axis == 0:
+        cos2, nu = _face_geometry(
+            elevation.T, usable.T, tangential_slope.T, axis=1, spacing=spacing
+        )
+        shape = elevation.shape[::-1]
+        return _flat(cos2.reshape(shape).T, nu.reshape(shape).T)
+    low, high = usable[:, :-1], usable[:, 1:]
     s_n = np.zeros_like(elevation)
     s_t = np.zeros_like(elevation)
-    if axis == 1:
-        both = usable[:, :-1] & usable[:, 1:]
-        s_n[:, :-1] = np.where(both, np.diff(elevation, axis=1) / spacing, 0.0)
-        s_t[:, :-1] = 0.5 * (tangential_slope[:, :-1] + tangential_slope[:, 1:])
-    else:
-        both = usable[:-1, :] & usable[1:, :]
-        s_n[:-1, :] = np.where(both, np.diff(elevation, axis=0) / spacing, 0.0)
-        s_t[:-1, :] = 0.5 * (tangential_slope[:-1, :] + tangential_slope[1:, :])
+    s_n[:, :-1] = np.where(low & high, np.diff(elevation, axis=1) / spacing, 0.0)
+    t_low, t_high = tangential_slope[:, :-1], tangential_slope[:, 1:]
+    s_t[:, :-1] = np.where(
+        low & high, 0.5 * (t_low + t_high), np.where(low, t_low, t_high)
+    )
     cos2 = 1.0 / (1.0 + s_n**2 + s_t**2)
     return _flat(cos2, 1.0 - cos2 * s_n**2)
 

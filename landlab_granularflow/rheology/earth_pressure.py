@@ -261,9 +261,9 @@ def _blend(t, rest, active, passive):
 @nb.njit(parallel=True, cache=True, nogil=True)
 def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky):
     n = kx.size
-    uniform = table.shape[1] == 1
+    stride = 0 if table.shape[1] == 1 else 1  # one parameter set, or one per node
     for i in nb.prange(n):
-        j = 0 if uniform else i
+        j = i * stride
         if componentwise:
             tx = math.tanh(gradients[0, i] / rate)
             k_x = _blend(tx, rest[j], table[0, j], table[1, j])

@@ -1,0 +1,178 @@
+"""ShallowGranularFlow follows Landlab's component conventions."""
+
+import math
+
+import numpy as np
+import pytest
+from landlab import FieldError
+from landlab import HexModelGrid
+from landlab import RasterModelGrid
+from landlab.components import COMPONENTS
+
+from landlab_granularflow import Coulomb
+from landlab_granularflow import Hydraulic
+from landlab_granularflow import ShallowGranularFlow
+
+KEYS = {"dtype", "intent", "optional", "units", "mapping", "doc"}
+
+
+def make_grid(shape=(6, 7)):
+    grid = RasterModelGrid(shape, xy_spacing=2.0)
+    grid.add_zeros("topographic__elevation", at="node")
+    grid.add_zeros("granular_flow__depth", at="node")
+    return grid
+
+
+def test_info_schema():
+    cls = ShallowGranularFlow
+    assert cls._name == cls.__name__
+    assert cls._unit_agnostic is False
+    assert "doi" in cls._cite_as
+    for name, meta in cls._info.items():
+        assert set(meta) == KEYS, name
+        assert meta["intent"] in {"in", "out", "inout"}
+        assert meta["mapping"] == "node"
+        np.dtype(meta["dtype"])
+        assert "__" in name
+
+
+def test_field_docs_match_landlab():
+    for other in COMPONENTS:
+        for name, meta in other._info.items():
+            ours = ShallowGranularFlow._info.get(name)
+            if ours is not None and ours["mapping"] == meta["mapping"]:
+                assert ours["doc"] == meta["doc"], (name, other.__name__)
+
+
+def test_creates_every_output_field_with_defaults():
+    grid = RasterModelGrid((10, 10))
+    for name in ShallowGranularFlow.input_var_names:
+        grid.add_zeros(name, at="node")
+    ShallowGranularFlow(grid)
+    for name in ShallowGranularFlow.output_var_names:
+        assert grid.at_node[name].dtype == np.float64
+    assert np.all(np.isnan(grid.at_node["granular_flow__arrival_time"]))
+
+
+def test_missing_input_field():
+    grid = RasterModelGrid((4, 5))
+    grid.add_zeros("topographic__elevation", at="node")
+    with pytest.raises(FieldError, match="granular_flow__depth"):
+        ShallowGranularFlow(grid)
+
+
+def test_requires_a_raster_grid():
+    grid = HexModelGrid((4, 4))
+    grid.add_zeros("topographic__elevation", at="node")
+    grid.add_zeros("granular_flow__depth", at="node")
+    with pytest.raises(ValueError, match="RasterModelGrid"):
+        ShallowGranularFlow(grid)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"rheology": "bingham"}, "unknown rheology 'bingham'"),
+        ({"basal_friction": "glue"}, "unknown basal_friction 'glue'"),
+        ({"basal_friction_angle": 35.0, "internal_friction_angle": 30.0}, "must not exceed"),
+        ({"basal_friction_angle": -1.0}, r"basal_friction_angle must be an angle in degrees in \[0, 90\)"),
+        ({"basal_friction_angle": math.nan}, "finite angle"),
+        ({"internal_friction_angle": 90.0}, "internal_friction_angle"),
+        ({"reference_slope": 95.0}, "reference_slope"),
+        ({"density": 0.0}, "density must be a positive number"),
+        ({"cfl": 0.7}, "cfl must be in"),
+        ({"gravity": -9.81}, "gravity"),
+        ({"pressure_form": "weak"}, "pressure_form"),
+        ({"hydrostatic_reconstruction": True}, "needs reference_slope"),
+        ({"film_thickness": 0.0}, "film_thickness"),
+    ],
+)
+def test_bad_parameters_raise_value_error(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        ShallowGranularFlow(make_grid(), **kwargs)
+
+
+@pytest.mark.parametrize("dt", [-1.0, math.nan, math.inf])
+def test_bad_dt(dt):
+    flow = ShallowGranularFlow(make_grid())
+    with pytest.raises(ValueError, match="dt must be"):
+        flow.run_one_step(dt)
+
+
+def test_bad_depth():
+    grid = make_grid()
+    grid.at_node["granular_flow__depth"][8] = -0.1
+    flow = ShallowGranularFlow(grid)
+    with pytest.raises(ValueError, match="node 8"):
+        flow.run_one_step(1.0)
+
+
+def test_material_on_boundary_nodes_is_reported():
+    grid = make_grid()
+    grid.at_node["granular_flow__depth"][0] = 1.0
+    flow = ShallowGranularFlow(grid)
+    with pytest.warns(UserWarning, match="1 boundary node"):
+        flow.run_one_step(0.1)
+    assert grid.at_node["granular_flow__depth"][0] == 0.0
+
+
+def test_objects_can_be_passed_and_parameters_are_reported():
+    flow = ShallowGranularFlow(
+        make_grid(), rheology=Hydraulic(), basal_friction=Coulomb(basal_friction_angle=12.0)
+    )
+    assert flow.parameters["rheology"] == "hydraulic"
+    assert flow.parameters["basal_basal_friction_angle"] == 12.0
+    assert flow.basal_friction.coefficient == pytest.approx(math.tan(math.radians(12.0)))
+
+
+def test_advances_exactly_dt_and_tracks_time():
+    grid = make_grid((8, 9))
+    grid.at_node["topographic__elevation"][:] = -0.5 * grid.x_of_node
+    grid.at_node["granular_flow__depth"][grid.core_nodes] = 0.5
+    flow = ShallowGranularFlow(grid, basal_friction_angle=10.0)
+    for _ in range(3):
+        flow.run_one_step(0.7)
+    assert flow.elapsed_time == pytest.approx(2.1, abs=1e-15)
+    assert flow.substeps > 3
+    assert 0.0 < flow.last_substep <= 0.7
+    assert flow.calc_time_step() > 0.0
+    flow.run_one_step(0.0)
+    assert flow.elapsed_time == pytest.approx(2.1, abs=1e-15)
+
+
+def test_dry_grid_is_a_no_op():
+    grid = make_grid()
+    flow = ShallowGranularFlow(grid)
+    flow.run_one_step(10.0)
+    assert flow.substeps == 1
+    assert flow.total_volume == 0.0
+    assert flow.calc_time_step() == math.inf
+
+
+def test_hazard_maps():
+    grid = make_grid((8, 20))
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    grid.at_node["topographic__elevation"][:] = -0.6 * grid.x_of_node
+    depth = grid.at_node["granular_flow__depth"]
+    depth[grid.core_nodes[grid.x_of_node[grid.core_nodes] < 7.0]] = 0.5
+    flow = ShallowGranularFlow(grid, rheology="hydraulic", basal_friction_angle=15.0, density=1800.0)
+    speeds = []
+    for _ in range(8):
+        flow.run_one_step(0.5)
+        u = grid.at_node["granular_flow__x_velocity"]
+        v = grid.at_node["granular_flow__y_velocity"]
+        slope = 0.6  # the 3-D speed includes the vertical component u * slope
+        speeds.append(np.sqrt(u**2 + v**2 + (u * slope) ** 2))
+    peak = np.max(speeds, axis=0)
+    assert np.all(grid.at_node["granular_flow__max_speed"] >= peak - 1e-12)
+    np.testing.assert_allclose(
+        grid.at_node["granular_flow__max_pressure"], 1800.0 * grid.at_node["granular_flow__max_speed"] ** 2
+    )
+    arrival = grid.at_node["granular_flow__arrival_time"]
+    released = grid.core_nodes[grid.x_of_node[grid.core_nodes] < 7.0]
+    assert np.all(arrival[released] == 0.0)
+    reached = np.isfinite(arrival)
+    assert np.all(grid.at_node["granular_flow__max_depth"][reached] > 0.01)
+    assert np.all(np.isnan(arrival[~reached]))
+    far = grid.core_nodes[grid.x_of_node[grid.core_nodes] > 20.0]
+    assert np.all(arrival[far][np.isfinite(arrival[far])] > 0.0)
