@@ -91,8 +91,9 @@ def run_demo(duration=60.0, output=print):
         ``volume_error`` (relative).
     """
     grid = load_demo_grid()
-    flow = ShallowGranularFlow(grid, rheology="savage_hutter", basal_friction_angle=22.0,
-                               internal_friction_angle=32.0)
+    flow = ShallowGranularFlow(
+        grid, rheology="savage_hutter", basal_friction_angle=22.0, internal_friction_angle=32.0
+    )
     depth = grid.at_node["granular_flow__depth"]
     release_top = grid.x_of_node[depth > 0.0].min()
     released = flow.total_volume
@@ -101,15 +102,16 @@ def run_demo(duration=60.0, output=print):
         flow.run_one_step(min(5.0, duration - flow.elapsed_time))
     wall = time.perf_counter() - start
     deposit = depth > 0.05
+    toe = grid.x_of_node[deposit].max() if deposit.any() else release_top
     summary = {
-        "runout_length": float(grid.x_of_node[deposit].max() - release_top) if deposit.any() else 0.0,
+        "runout_length": float(toe - release_top),
         "max_speed": float(grid.at_node["granular_flow__max_speed"].max()),
         "released": released,
         "final": flow.total_volume,
         "outflow": flow.volume_outflow,
     }
     summary["volume_error"] = abs(summary["final"] + summary["outflow"] - released) / released
-    output(f"demo: {duration:g} s of a {released:.1f} m3 release on a {SLOPE_DEGREES:g} degree slope")
+    output(f"demo: {duration:g} s of a {released:.1f} m3 release on a {SLOPE_DEGREES:g} deg slope")
     output(f"  runout length (release top to deposit toe): {summary['runout_length']:.1f} m")
     output(f"  maximum speed: {summary['max_speed']:.2f} m/s")
     output(

@@ -49,7 +49,7 @@ def build(choice, base, what, **parameters):
     >>> build("cohesive", BasalFriction, "basal_friction")
     Traceback (most recent call last):
     ...
-    ValueError: unknown basal_friction 'cohesive'; choose one of ['coulomb'] or pass a BasalFriction instance
+    ValueError: unknown basal_friction 'cohesive'; choose one of ['coulomb'] or pass ...
     """
     if isinstance(choice, base):
         return choice

@@ -164,7 +164,7 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     >>> SavageHutter(internal_friction_angle=20.0, basal_friction_angle=25.0)
     Traceback (most recent call last):
     ...
-    ValueError: basal_friction_angle (25.0 degrees) must not exceed internal_friction_angle (20.0 degrees) for Savage-Hutter earth pressure
+    ValueError: basal_friction_angle (25.0 degrees) must not exceed ...
     """
 
     needs_velocity_gradients = True
@@ -213,7 +213,8 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
         if rest_coefficient is None:
             self._rest = 0.5 * (self._table[0] + self._table[1])
         else:
-            self._rest = np.full(self._table.shape[1], positive(rest_coefficient, "rest_coefficient"))
+            rest = positive(rest_coefficient, "rest_coefficient")
+            self._rest = np.full(self._table.shape[1], rest)
 
     @property
     def active_coefficient(self):

@@ -7,7 +7,7 @@ from landlab_granularflow import Hydraulic
 from landlab_granularflow import SavageHutter
 from landlab_granularflow.rheology import savage_hutter_coefficients
 
-# phi, delta: K_x act, K_x pas, K_y act(K_x act), K_y pas(K_x act), K_y act(K_x pas), K_y pas(K_x pas)
+# phi, delta, K_x act, K_x pas, then K_y act and pas of K_x act, and of K_x pas
 TABLE = [
     (30, 0, 0.3333, 3.0000, 0.3333, 1.0000, 1.0000, 3.0000),
     (30, 20, 0.6317, 2.7017, 0.4079, 1.2237, 0.9254, 2.7763),

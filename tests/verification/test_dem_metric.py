@@ -38,7 +38,7 @@ def test_planar_slope_point_like_mass_m1():
     flow = ShallowGranularFlow(grid, rheology="savage_hutter", basal_friction_angle=25.0,
                                internal_friction_angle=35.0)
     x0 = centre_of_mass(grid)[0]
-    for t, travel in zip(run_to(flow, [2.0, 5.0]), [3.07934, 19.24589], strict=True):
+    for _, travel in zip(run_to(flow, [2.0, 5.0]), [3.07934, 19.24589], strict=True):
         assert centre_of_mass(grid)[0] - x0 == pytest.approx(travel, rel=1e-3)
         # form A (horizontal read as along-slope) would give travel / cos(theta)
         assert travel / COS > 1.2 * travel

@@ -65,8 +65,7 @@ def test_runout_independent_of_slope_axis():
         coordinate = grid.x_of_node if axis == "x" else grid.y_of_node
         grid.add_field("topographic__elevation", -0.6 * coordinate, at="node")
         grid.add_zeros("granular_flow__depth", at="node")
-        set_core(grid, lambda x, y: 1.0 - (np.hypot(x - 7.5, y - 7.5) / 3.0) ** 2
-                 if axis == "x" else 1.0 - (np.hypot(x - 7.5, y - 7.5) / 3.0) ** 2)
+        set_core(grid, lambda x, y: 1.0 - (np.hypot(x - 7.5, y - 7.5) / 3.0) ** 2)
         flow = ShallowGranularFlow(grid, rheology="savage_hutter", basal_friction_angle=25.0)
         flow.run_one_step(4.0)
         depth = grid.at_node["granular_flow__depth"].reshape(grid.shape)
@@ -96,7 +95,9 @@ def test_lake_at_rest_over_bumps_is_preserved():
     flow.run_one_step(5.0)
     assert flow.substeps > 100
     np.testing.assert_allclose(depth, initial, rtol=0, atol=1e-12)
-    speed = np.hypot(grid.at_node["granular_flow__x_velocity"], grid.at_node["granular_flow__y_velocity"])
+    speed = np.hypot(
+        grid.at_node["granular_flow__x_velocity"], grid.at_node["granular_flow__y_velocity"]
+    )
     assert speed.max() < 1e-10
 
 
@@ -113,5 +114,7 @@ def test_lake_without_reconstruction_is_not_at_rest():
         grid, rheology="hydraulic", basal_friction_angle=0.0, reference_slope=0.0
     )
     flow.run_one_step(1.0)
-    speed = np.hypot(grid.at_node["granular_flow__x_velocity"], grid.at_node["granular_flow__y_velocity"])
+    speed = np.hypot(
+        grid.at_node["granular_flow__x_velocity"], grid.at_node["granular_flow__y_velocity"]
+    )
     assert speed.max() > 1e-4

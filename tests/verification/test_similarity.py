@@ -8,6 +8,7 @@ closure the cap extends everywhere, so K = K_act throughout.
 
 import numpy as np
 import pytest
+from landlab import RasterModelGrid
 
 from landlab_granularflow import EarthPressure
 from landlab_granularflow import SavageHutter
@@ -18,7 +19,6 @@ from tests.helpers import channel
 from tests.helpers import run_to
 from tests.helpers import second_moment_length
 from tests.helpers import set_core
-from landlab import RasterModelGrid
 
 
 class ConstantK(EarthPressure):
@@ -115,7 +115,7 @@ def test_paraboloid_2d():
         grid, rheology="hydraulic", basal_friction_angle=0.0, reference_slope=0.0
     )
     volume = flow.total_volume
-    for t, radius, height in zip(
+    for _, radius, height in zip(
         run_to(flow, [1.0, 2.0]), [10.9371, 13.3596], [0.83598, 0.56029], strict=True
     ):
         h = grid.at_node["granular_flow__depth"]
@@ -129,3 +129,28 @@ def test_paraboloid_2d():
         u = grid.at_node["granular_flow__x_velocity"].reshape(grid.shape)
         v = grid.at_node["granular_flow__y_velocity"].reshape(grid.shape)
         np.testing.assert_allclose(u[80, 80:120], v[80:120, 80], rtol=1e-9, atol=1e-12)
+
+
+def test_second_order_on_smooth_parts():
+    """V12: K = 1, delta = 0, theta = 0, the spreading cap converges at second
+    order in depth and velocity away from its edges (u = x dL/dt / L)."""
+    t = cap_time(15.0, 1.0, 0.0, 1.0, 10.0)
+    spreading = np.sqrt(4.0 * G * (1.0 - 10.0 / 15.0))
+    errors = []
+    for dx in (0.2, 0.1, 0.05):
+        grid = channel(-30.0, 30.0, dx)
+        set_core(grid, lambda x, y: 1.0 - (x / 10.0) ** 2)
+        flow = ShallowGranularFlow(
+            grid, rheology="hydraulic", basal_friction_angle=0.0, reference_slope=0.0
+        )
+        flow.run_one_step(t)
+        x, h = centre_line(grid)
+        u = centre_line(grid, "granular_flow__x_velocity")[1]
+        inner = np.abs(x) < 10.0
+        exact_h = 10.0 / 15.0 * (1.0 - (x / 15.0) ** 2)
+        errors.append(
+            [np.mean(np.abs(h - exact_h)[inner]), np.mean(np.abs(u - x * spreading / 15.0)[inner])]
+        )
+    errors = np.array(errors)
+    rates = np.log2(errors[:-1] / errors[1:])
+    assert np.all(rates > 1.8), rates
