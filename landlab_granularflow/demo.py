@@ -23,6 +23,40 @@ BEND_RADIUS = 80.0
 FLAT_START = 230.0
 
 
+def slope_to_flat(x, slope, bend_radius, flat_start):
+    """Profile of a plane slope that bends along a circular arc into flat ground.
+
+    Parameters
+    ----------
+    x : array_like of float
+        Horizontal coordinate, m; the ground falls towards +x.
+    slope : float
+        Inclination of the slope, degrees.
+    bend_radius : float
+        Radius of the arc, m (the arc is tangent to both planes).
+    flat_start : float
+        Horizontal position where the flat ground (elevation 0) starts, m.
+
+    Returns
+    -------
+    ndarray of float
+        Elevation, m.
+
+    Examples
+    --------
+    >>> z = slope_to_flat([0.0, 10.0, 20.0], 45.0, 0.0, 10.0)
+    >>> np.round(z, 9).tolist()
+    [10.0, 0.0, 0.0]
+    """
+    x = np.asarray(x, dtype=float)
+    theta = np.radians(slope)
+    bend_start = flat_start - bend_radius * np.sin(theta)
+    bend = bend_radius - np.sqrt(np.maximum(bend_radius**2 - (flat_start - x) ** 2, 0.0))
+    top_of_bend = bend_radius * (1.0 - np.cos(theta))
+    incline = top_of_bend + np.tan(theta) * (bend_start - x)
+    return np.where(x < bend_start, incline, np.where(x < flat_start, bend, 0.0))
+
+
 def demo_elevation(x, y):
     """Elevation (m) of the demo terrain at horizontal coordinates ``x, y`` (m).
 
@@ -33,14 +67,8 @@ def demo_elevation(x, y):
     >>> round(float(demo_elevation(0.0, 60.0)), 2)
     129.39
     """
-    slope = np.radians(SLOPE_DEGREES)
-    bend_start = FLAT_START - BEND_RADIUS * np.sin(slope)
-    bend = BEND_RADIUS - np.sqrt(np.maximum(BEND_RADIUS**2 - (FLAT_START - x) ** 2, 0.0))
-    top_of_bend = BEND_RADIUS * (1.0 - np.cos(slope))
-    incline = top_of_bend + np.tan(slope) * (bend_start - x)
-    profile = np.where(x < bend_start, incline, np.where(x < FLAT_START, bend, 0.0))
     valley = 0.002 * (y - 60.0) ** 2  # a shallow valley that keeps the flow centred
-    return profile + valley
+    return slope_to_flat(x, SLOPE_DEGREES, BEND_RADIUS, FLAT_START) + valley
 
 
 def demo_dem_text():

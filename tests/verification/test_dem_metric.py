@@ -11,6 +11,7 @@ import pytest
 from landlab import RasterModelGrid
 
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.demo import slope_to_flat
 from tests.helpers import centre_line
 from tests.helpers import centre_of_mass
 from tests.helpers import channel
@@ -105,24 +106,14 @@ def test_dem_mode_matches_reference_plane_m3():
         assert dem.total_volume == pytest.approx(np.sum(vertical) * dem_grid.dx**2 * 3, rel=1e-12)
 
 
-def incline_to_flat(x):
-    """35 degree incline, circular arc of radius 5 m, flat runout (zero from x = 14)."""
-    radius = 5.0
-    x_flat = 14.0
-    x_arc = x_flat - radius * np.sin(THETA)
-    arc = radius - np.sqrt(np.maximum(radius**2 - (x_flat - x) ** 2, 0.0))
-    z_arc_top = radius * (1.0 - np.cos(THETA))
-    incline = z_arc_top + np.tan(THETA) * (x_arc - x)
-    return np.where(x < x_arc, incline, np.where(x < x_flat, arc, 0.0))
-
-
 def test_angle_of_reach_v8():
     """Centre of mass of a compact release stops where the energy line says:
     H/L = tan(delta) within 5 % (curvature term off; the continuum's own
     collisional loss gives +2.4 %, dem_metric 2.3)."""
     grid = channel(-1.0, 40.0, 0.05)
     z = grid.at_node["topographic__elevation"]
-    z[:] = incline_to_flat(grid.x_of_node)
+    # 35 degree incline, circular arc of radius 5 m, flat from x = 14 m
+    z[:] = slope_to_flat(grid.x_of_node, 35.0, 5.0, 14.0)
     cos = 1.0 / np.sqrt(1.0 + np.tan(THETA) ** 2)
     set_core(grid, lambda x, y: cos * 0.2 * (1.0 - ((x - 1.0) / 1.0) ** 2))
     flow = ShallowGranularFlow(
