@@ -259,6 +259,16 @@ def _blend(t, rest, active, passive):
     return rest - t * (passive - rest)
 
 
+@nb.njit(inline="always", cache=True)
+def _switch(scaled_rate):
+    """``tanh`` of the scaled strain rate.
+
+    Zero rates (dry cells, most of a DEM) skip the call, which dominates the
+    kernel; ``tanh(0) = 0``, and ``-0.0`` gives the same K as ``+0.0``.
+    """
+    return math.tanh(scaled_rate) if scaled_rate != 0.0 else 0.0
+
+
 @nb.njit(parallel=True, cache=True, nogil=True)
 def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky):
     n = kx.size
@@ -266,18 +276,18 @@ def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky):
     for i in nb.prange(n):
         j = i * stride
         if componentwise:
-            tx = math.tanh(gradients[0, i] / rate)
+            tx = _switch(gradients[0, i] / rate)
             k_x = _blend(tx, rest[j], table[0, j], table[1, j])
             # The K_y branches follow the K_x actually chosen (AvaFrame's four
             # combinations), interpolated in the same way as K_x.
             wx = 0.5 * (1.0 - tx)
             ky_act = (1.0 - wx) * table[2, j] + wx * table[4, j]
             ky_pas = (1.0 - wx) * table[3, j] + wx * table[5, j]
-            ty = math.tanh(gradients[3, i] / rate)
+            ty = _switch(gradients[3, i] / rate)
             kx[i] = k_x
             ky[i] = _blend(ty, 0.5 * (ky_act + ky_pas), ky_act, ky_pas)
         else:
-            t = math.tanh((gradients[0, i] + gradients[3, i]) / rate)
+            t = _switch((gradients[0, i] + gradients[3, i]) / rate)
             k = _blend(t, rest[j], table[0, j], table[1, j])
             kx[i] = k
             ky[i] = k

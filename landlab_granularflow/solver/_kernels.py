@@ -3,13 +3,46 @@
 Every array here is a flat view of a raster in Landlab's node order
 (``node = row * n_cols + col``). A *face* is identified by the node on its
 low side: x-face ``i`` lies between nodes ``i`` and ``i + 1``, y-face ``i``
-between nodes ``i`` and ``i + n_cols``; face arrays have one entry per node
-and the entries of the last column (x) or last row (y) are unused.
+between nodes ``i`` and ``i + n_cols``; face arrays (the face geometry of
+the terrain) have one entry per node and the entries of the last column (x)
+or last row (y) are unused.
 
 Each kernel loops over rows in parallel (``numba.prange``) and allocates
 nothing, so the time loop is free of temporaries. The arithmetic of one face
 and of one node lives in small inlined functions, shared by both axes, so
 that each numerical step has exactly one implementation.
+
+One stage is :func:`sweep` over bands of rows: it reconstructs a row's nodes
+once per axis, computes the fluxes of the row's faces into per-band scratch
+rows and updates the row's nodes from them, so the fluxes never leave the
+cache (the CFL step of a first stage needs a speeds-only sweep before).
+
+How the kernels are written for speed (see ``benchmarks/README.md``); the
+results are bitwise those of plain scalar loops:
+
+* **Node indices are unsigned** (``np.uintp``). Numba wraps negative signed
+  indices around (``a[-1]`` is the last item), which costs a compare and a
+  select on every access and makes LLVM treat the neighbour loads of a row
+  as gathers, so it declines to vectorise the loop. With unsigned indices
+  the inner loops compile to SIMD code. Index arithmetic therefore uses only
+  unsigned operands (``_ONE``, ``nc = np.uintp(n_cols)``): a signed one
+  would promote the sum to float64, which numba refuses as an index, so a
+  slip fails at compile time.
+* **Inner loops have no branches around their body and no early returns**:
+  every node or face is computed and the result selected (``x if c else
+  y``), stores are unconditional. Loops that read neighbours run over
+  interior nodes only: the perimeter is never evolved (``FiniteVolumeSolver``
+  checks it), so the neighbours exist and no unsigned index can underflow.
+* **Inner loops carry no floating-point reduction** (a sum or maximum cannot
+  be vectorised without reassociating it): the wave speeds of a row are
+  reduced in a separate short loop, the outflow summed per row over the few
+  cells next to open nodes.
+* Numba passes ``noalias`` to LLVM only if a parallel loop creates no array
+  alias: no views (``a[band]``) and no tuples of arrays inside ``sweep``,
+  hence the 2-D scratch and prediction arrays indexed in full. An inlined
+  function takes at most 30 arguments (CPython passes more as ``*args``,
+  which numba cannot inline).
+* No ``fastmath``: NaN checks keep their meaning.
 """
 
 import math
@@ -30,8 +63,22 @@ ACTIVE, OPEN, WALL = 0, 1, 2
 ) = range(14)  # fmt: skip
 N_TERRAIN_ROWS = 14
 
+#: Rows of the prediction array that :func:`sweep` fills: thickness and
+#: momentum after the stage without friction, and what the basal friction
+#: law needs (3-D speed, normal load per unit thickness, bed-normal
+#: thickness).
+(
+    PREDICTED_THICKNESS, PREDICTED_QX, PREDICTED_QY,
+    PREDICTED_SPEED, PREDICTED_NORMAL_LOAD, PREDICTED_NORMAL_THICKNESS,
+) = range(6)  # fmt: skip
+N_PREDICTED_ROWS = 6
+
 _JIT = {"cache": True, "nogil": True}
 _PAR = {"cache": True, "nogil": True, "parallel": True}
+
+#: Unsigned zero and one, for index arithmetic (see the module docstring).
+_ZERO = np.uintp(0)
+_ONE = np.uintp(1)
 
 
 @nb.njit(inline="always", **_JIT)
@@ -42,66 +89,83 @@ def _minmod(a, b):
 
 
 @nb.njit(inline="always", **_JIT)
+def _both_evolved(node, stride, kind):
+    """True if both neighbours of ``node`` along ``stride`` are evolved."""
+    return (kind[node - stride] == ACTIVE) & (kind[node + stride] == ACTIVE)
+
+
+@nb.njit(inline="always", **_JIT)
 def _limited_difference(values, node, stride, kind):
     """Minmod-limited difference of ``values`` across ``node`` along ``stride``.
 
     First order (zero) next to a node that is not evolved, so that walls and
     open boundaries never feed their ghost values into the reconstruction.
+    ``node`` must be an interior node: the neighbours are read whatever
+    their kind, and the limited difference is selected afterwards, which
+    keeps the loops free of branches.
     """
-    if kind[node - stride] != ACTIVE or kind[node + stride] != ACTIVE:
-        return 0.0
-    return _minmod(
+    limited = _minmod(
         values[node] - values[node - stride], values[node + stride] - values[node]
     )
+    return limited if _both_evolved(node, stride, kind) else 0.0
 
 
 @nb.njit(inline="always", **_JIT)
 def _limited_surface_difference(thickness, bed, node, stride, kind):
     """Minmod-limited difference of the free surface ``thickness + bed``."""
-    if kind[node - stride] != ACTIVE or kind[node + stride] != ACTIVE:
-        return 0.0
     here = thickness[node] + bed[node]
-    return _minmod(
+    limited = _minmod(
         here - thickness[node - stride] - bed[node - stride],
         thickness[node + stride] + bed[node + stride] - here,
+    )
+    return limited if _both_evolved(node, stride, kind) else 0.0
+
+
+@nb.njit(inline="always", **_JIT)
+def _bed_step(thickness, bed, node, stride, kind):
+    """Limited bed step of the hydrostatic reconstruction across ``node``.
+
+    The free surface is limited instead of the bed, so that a lake at rest
+    reconstructs to a flat surface: the bed step is the limited surface
+    difference less the limited thickness difference.
+    """
+    return _limited_surface_difference(
+        thickness, bed, node, stride, kind
+    ) - _limited_difference(thickness, node, stride, kind)
+
+
+@nb.njit(inline="always", **_JIT)
+def _slopes(node, stride, thickness, normal, tangent, bed, kind, wb):
+    """MUSCL slopes of ``node`` along ``stride``.
+
+    Returns the limited differences of the thickness, the normal and the
+    tangential velocity and, with ``wb`` (hydrostatic reconstruction), the
+    bed step (else 0). The value on the face above the node is
+    ``value + 0.5 * slope``, on the face below ``value - 0.5 * slope``.
+    """
+    d_bed = _bed_step(thickness, bed, node, stride, kind) if wb else 0.0
+    return (
+        _limited_difference(thickness, node, stride, kind),
+        _limited_difference(normal, node, stride, kind),
+        _limited_difference(tangent, node, stride, kind),
+        d_bed,
     )
 
 
 @nb.njit(inline="always", **_JIT)
-def _reconstruct(node, stride, side, thickness, normal, tangent, bed, kind, wb):
-    """MUSCL face values (thickness, normal and tangential velocity, bed).
-
-    ``side`` is +0.5 for the face above ``node`` and -0.5 for the face below.
-    With ``wb`` (hydrostatic reconstruction) the free surface is limited
-    instead of the bed, so that a lake at rest reconstructs to a flat surface.
-    """
-    d_thick = _limited_difference(thickness, node, stride, kind)
-    h = thickness[node] + side * d_thick
-    un = normal[node] + side * _limited_difference(normal, node, stride, kind)
-    ut = tangent[node] + side * _limited_difference(tangent, node, stride, kind)
-    b = bed[node]
-    if wb:
-        d_surface = _limited_surface_difference(thickness, bed, node, stride, kind)
-        b += side * (d_surface - d_thick)
-    return h, un, ut, b
-
-
-@nb.njit(inline="always", **_JIT)
 def _face_flux(
-    low,
-    stride,
-    thickness,
-    normal,
-    tangent,
-    bed,
-    k_coef,
-    kind,
-    face_gravity,
-    face_nu,
-    wb,
-    conservative,
-):
-    """Rusanov flux across the face between ``low`` and ``low + stride``.
+    k_low, k_high,
+    h_l, u_l, t_l, b_l, kc_l,
+    h_r, u_r, t_r, b_r, kc_r,
+    g_f, nu_f, wb, conservative,
+):  # fmt: skip
+    """Rusanov flux across a face from the reconstructed states on its sides.
+
+    ``k_low`` and ``k_high`` are the kinds of the nodes below and above the
+    face, ``(h, u, t, b, kc)`` their face values of thickness, normal and
+    tangential velocity, bed and earth-pressure coefficient (those of a node
+    that is not evolved are ignored), ``g_f`` and ``nu_f`` the face gravity
+    and wave-speed metric factor.
 
     Returns ``(mass, normal momentum, tangential momentum, pressure seen by
     the low node, pressure seen by the high node, wave speed)``. The pressure
@@ -111,41 +175,28 @@ def _face_flux(
     that copies the inner state and lets the normal velocity point outwards
     only.
     """
-    high = low + stride
-    k_low = kind[low]
-    k_high = kind[high]
-    if k_low != ACTIVE and k_high != ACTIVE:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    if k_low == ACTIVE:
-        h_l, u_l, t_l, b_l = _reconstruct(
-            low, stride, 0.5, thickness, normal, tangent, bed, kind, wb
-        )
-        kc_l = k_coef[low]
-    if k_high == ACTIVE:
-        h_r, u_r, t_r, b_r = _reconstruct(
-            high, stride, -0.5, thickness, normal, tangent, bed, kind, wb
-        )
-        kc_r = k_coef[high]
-    if k_low != ACTIVE:
-        h_l, t_l, b_l, kc_l = h_r, t_r, b_r, kc_r
-        u_l = -u_r if k_low == WALL else min(u_r, 0.0)
-    elif k_high != ACTIVE:
-        h_r, t_r, b_r, kc_r = h_l, t_l, b_l, kc_l
-        u_r = -u_l if k_high == WALL else max(u_l, 0.0)
+    # One function on purpose: split into helpers that return long tuples,
+    # it kept LLVM from vectorising the sweep (measured). Callers that want
+    # the speed alone take element 5 and LLVM drops the rest.
+    #
+    # Ghost states, selected rather than branched to (so that the face loops
+    # vectorise): the side that is not evolved takes the other side's state.
+    ghost_low = k_low != ACTIVE
+    ghost_high = k_high != ACTIVE
+    mirror_l = -u_r if k_low == WALL else min(u_r, 0.0)
+    mirror_r = -u_l if k_high == WALL else max(u_l, 0.0)
+    h_l, h_r = (h_r if ghost_low else h_l), (h_l if ghost_high else h_r)
+    u_l, u_r = (mirror_l if ghost_low else u_l), (mirror_r if ghost_high else u_r)
+    t_l, t_r = (t_r if ghost_low else t_l), (t_l if ghost_high else t_r)
+    b_l, b_r = (b_r if ghost_low else b_l), (b_l if ghost_high else b_r)
+    kc_l, kc_r = (kc_r if ghost_low else kc_l), (kc_l if ghost_high else kc_r)
 
-    if wb:
-        b_star = max(b_l, b_r)
-        hs_l = max(0.0, h_l + b_l - b_star)
-        hs_r = max(0.0, h_r + b_r - b_star)
-    else:
-        hs_l = h_l
-        hs_r = h_r
+    b_star = max(b_l, b_r)
+    hs_l = max(0.0, h_l + b_l - b_star) if wb else h_l
+    hs_r = max(0.0, h_r + b_r - b_star) if wb else h_r
 
-    g_f = face_gravity[low]
     k_max = max(kc_l, kc_r)
-    speed = max(abs(u_l), abs(u_r)) + math.sqrt(
-        k_max * g_f * max(hs_l, hs_r) * face_nu[low]
-    )
+    speed = max(abs(u_l), abs(u_r)) + math.sqrt(k_max * g_f * max(hs_l, hs_r) * nu_f)
     mass = 0.5 * (hs_l * u_l + hs_r * u_r) - 0.5 * speed * (hs_r - hs_l)
     mom_n = 0.5 * (hs_l * u_l * u_l + hs_r * u_r * u_r) - 0.5 * speed * (
         hs_r * u_r - hs_l * u_l
@@ -156,70 +207,146 @@ def _face_flux(
     p_centre = 0.25 * g_f * (hs_l * hs_l + hs_r * hs_r)
     p_low = p_centre + 0.5 * g_f * (h_l * h_l - hs_l * hs_l)
     p_high = p_centre + 0.5 * g_f * (h_r * h_r - hs_r * hs_r)
-    if conservative:
-        k_mean = 0.5 * (kc_l + kc_r)
-        p_low *= k_mean
-        p_high *= k_mean
-    return mass, mom_n, mom_t, p_low, p_high, speed
+    k_mean = 0.5 * (kc_l + kc_r)
+    p_low = p_low * k_mean if conservative else p_low
+    p_high = p_high * k_mean if conservative else p_high
+    # No flux where neither side is evolved.
+    evolved = not (ghost_low & ghost_high)
+    return (
+        mass if evolved else 0.0,
+        mom_n if evolved else 0.0,
+        mom_t if evolved else 0.0,
+        p_low if evolved else 0.0,
+        p_high if evolved else 0.0,
+        speed if evolved else 0.0,
+    )
 
 
-@nb.njit(**_PAR)
-def face_fluxes(
-    n_cols,
-    thickness,
-    u,
-    v,
-    bed,
-    kx,
-    ky,
-    kind,
-    face_gravity_x,
-    face_gravity_y,
-    face_nu_x,
-    face_nu_y,
-    wb,
-    conservative,
-    flux_x,
-    flux_y,
-    row_speed,
-):
-    """Fluxes on every x- and y-face.
+#: Rows per band of :func:`sweep`, the unit of its parallel loop. A band
+#: reconstructs the row below its first one again, so bands are a few rows
+#: high; their scratch rows stay in cache.
+BAND_ROWS = 16
 
-    ``flux_x`` and ``flux_y`` have shape ``(5, n_nodes)``: mass, normal and
-    tangential momentum, and the pressures seen by the low and high node.
-    ``row_speed[row, 0]`` and ``row_speed[row, 1]`` receive the largest x and
-    y wave speeds of the faces in that row (for the CFL condition).
+#: Slots of the slope scratch of a band (four slopes each, see
+#: :func:`_slopes`): x-slopes of the current row, y-slopes of two rows.
+_X_SLOPES, _Y_SLOPES, _OTHER_Y_SLOPES = 0, 4, 8
+#: Slots of the flux scratch of a band (five fluxes each, see
+#: :func:`_face_flux`): x-faces of the current row, y-faces below and above.
+_X_FLUXES, _Y_FLUXES, _OTHER_Y_FLUXES = 0, 5, 10
+
+
+def scratch_shapes(n_rows, n_cols):
+    """Shapes of the slope, flux and speed scratch arrays of :func:`sweep`."""
+    n_bands = -(-n_rows // BAND_ROWS)
+    return (n_bands, 12, n_cols), (n_bands, 15, n_cols), (n_bands, n_cols)
+
+
+@nb.njit(inline="always", **_JIT)
+def _store_row_slopes(
+    slopes, band, slot, row, n_rows, nc, stride, thickness, normal, tangent, bed, kind, wb
+):  # fmt: skip
+    """Slopes along ``stride`` of the interior nodes of ``row`` into a slot.
+
+    Perimeter rows and columns are never evolved, so their slopes are never
+    used and not computed (which keeps every neighbour index in range). The
+    slopes of nodes that are not evolved are computed but never used.
     """
-    n_rows = thickness.size // n_cols
-    for row in nb.prange(n_rows):
-        sx = 0.0
-        sy = 0.0
-        for col in range(n_cols):
-            low = row * n_cols + col
-            if col < n_cols - 1:
-                m, fn, ft, pl, ph, a = _face_flux(
-                    low, 1, thickness, u, v, bed, kx, kind,
-                    face_gravity_x, face_nu_x, wb, conservative,
-                )  # fmt: skip
-                flux_x[0, low] = m
-                flux_x[1, low] = fn
-                flux_x[2, low] = ft
-                flux_x[3, low] = pl
-                flux_x[4, low] = ph
-                sx = max(sx, a)
-            if row < n_rows - 1:
-                m, fn, ft, pl, ph, a = _face_flux(
-                    low, n_cols, thickness, v, u, bed, ky, kind,
-                    face_gravity_y, face_nu_y, wb, conservative,
-                )  # fmt: skip
-                flux_y[0, low] = m
-                flux_y[1, low] = fn
-                flux_y[2, low] = ft
-                flux_y[3, low] = pl
-                flux_y[4, low] = ph
-                sy = max(sy, a)
-        row_speed[row, 0] = sx
-        row_speed[row, 1] = sy
+    if row < 1 or row > n_rows - 2:
+        return
+    start = np.uintp(row) * nc
+    for col in range(_ONE, nc - _ONE):
+        d_h, d_n, d_t, d_b = _slopes(
+            start + col, stride, thickness, normal, tangent, bed, kind, wb
+        )
+        slopes[band, slot, col] = d_h
+        slopes[band, slot + 1, col] = d_n
+        slopes[band, slot + 2, col] = d_t
+        slopes[band, slot + 3, col] = d_b
+
+
+@nb.njit(inline="always", **_JIT)
+def _face_values(
+    slopes, band, low_slot, high_slot, col, up, low, high, thickness, normal, tangent, bed
+):  # fmt: skip
+    """MUSCL values on the two sides of a face, from the stored slopes.
+
+    The slopes of the low node are in ``low_slot`` at ``col``, those of the
+    high node in ``high_slot`` at ``up``. Returns ``(h, u_n, u_t, b)`` on
+    the low node's upper face, then on the high node's lower face.
+    """
+    return (
+        thickness[low] + 0.5 * slopes[band, low_slot, col],
+        normal[low] + 0.5 * slopes[band, low_slot + 1, col],
+        tangent[low] + 0.5 * slopes[band, low_slot + 2, col],
+        bed[low] + 0.5 * slopes[band, low_slot + 3, col],
+        thickness[high] - 0.5 * slopes[band, high_slot, up],
+        normal[high] - 0.5 * slopes[band, high_slot + 1, up],
+        tangent[high] - 0.5 * slopes[band, high_slot + 2, up],
+        bed[high] - 0.5 * slopes[band, high_slot + 3, up],
+    )
+
+
+@nb.njit(inline="always", **_JIT)
+def _store_row_speeds(
+    speeds, band, slopes, low_slot, high_slot, shift, start, count, stride,
+    thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb,
+):  # fmt: skip
+    """Wave speeds of ``count`` faces along ``stride`` into ``speeds[band]``.
+
+    Face ``col`` lies between nodes ``start + col`` and ``start + col +
+    stride``; the slopes of the low node are in ``low_slot`` at ``col``,
+    those of the high node in ``high_slot`` at ``col + shift`` (the same row
+    of slopes, one column on, for x-faces; the next row's for y-faces).
+    """
+    for col in range(count):
+        low = start + col
+        high = low + stride
+        h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
+            slopes, band, low_slot, high_slot, col, col + shift, low, high,
+            thickness, normal, tangent, bed,
+        )  # fmt: skip
+        # Only the speed is kept; LLVM drops the rest of the flux arithmetic.
+        speeds[band, col] = _face_flux(
+            kind[low], kind[high], h_l, u_l, t_l, b_l, k_coef[low],
+            h_r, u_r, t_r, b_r, k_coef[high], face_gravity[low], face_nu[low], wb, False,
+        )[5]  # fmt: skip
+
+
+@nb.njit(inline="always", **_JIT)
+def _store_row_fluxes(
+    fluxes, band, slot, slopes, low_slot, high_slot, shift, start, count, stride,
+    thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb, conservative,
+):  # fmt: skip
+    """Fluxes of ``count`` faces along ``stride`` into a flux slot.
+
+    The faces and slopes are as for :func:`_store_row_speeds`.
+    """
+    for col in range(count):
+        low = start + col
+        high = low + stride
+        h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
+            slopes, band, low_slot, high_slot, col, col + shift, low, high,
+            thickness, normal, tangent, bed,
+        )  # fmt: skip
+        m, fn, ft, pl, ph, _ = _face_flux(
+            kind[low], kind[high], h_l, u_l, t_l, b_l, k_coef[low],
+            h_r, u_r, t_r, b_r, k_coef[high], face_gravity[low], face_nu[low], wb,
+            conservative,
+        )  # fmt: skip
+        fluxes[band, slot, col] = m
+        fluxes[band, slot + 1, col] = fn
+        fluxes[band, slot + 2, col] = ft
+        fluxes[band, slot + 3, col] = pl
+        fluxes[band, slot + 4, col] = ph
+
+
+@nb.njit(inline="always", **_JIT)
+def _row_max(speeds, band, count):
+    """Largest of the first ``count`` wave speeds of a row (0 if none)."""
+    largest = 0.0
+    for col in range(count):
+        largest = max(largest, speeds[band, col])
+    return largest
 
 
 @nb.njit(inline="always", **_JIT)
@@ -228,21 +355,165 @@ def _face_weight(node, other, static, thickness, film, kind, lock):
 
     The static-face lock (George & Iverson 2014, D-Claw's interface yield
     test) stops the Rusanov diffusion from slumping a pile that friction
-    holds at rest.
+    holds at rest. A face is locked if one of its cells is static and
+    neither side is moving material: each is static or dry. Faces to walls
+    or open nodes are never locked.
+
+    Without ``lock`` (loop-invariant, so LLVM splits the loop on it) nothing
+    is read; otherwise the test is written without branches (see
+    :func:`_limited_difference`).
     """
-    if not lock or kind[other] != ACTIVE:
+    if not lock:
         return 1.0
-    s_a = static[node]
-    s_b = static[other]
-    if not (s_a or s_b):
-        return 1.0
-    if (s_a or thickness[node] <= film) and (s_b or thickness[other] <= film):
-        return 0.0
-    return 1.0
+    s_a = static[node] != 0
+    s_b = static[other] != 0
+    resting_a = s_a | (thickness[node] <= film)
+    resting_b = s_b | (thickness[other] <= film)
+    locked = lock & (kind[other] == ACTIVE) & (s_a | s_b) & resting_a & resting_b
+    return 0.0 if locked else 1.0
+
+
+@nb.njit(inline="always", **_JIT)
+def _update_row(
+    band, row, nc, dx, dy, dt, thickness, qx, qy, u, v, kx, ky, kind, terrain, slopes,
+    y_slot, fluxes, south_slot, north_slot, static, lock, film, centripetal, seed_form,
+    wb, predicted,
+):  # fmt: skip
+    """Predict the interior nodes of ``row`` after ``dt`` without basal friction.
+
+    The form B update: ``terrain`` has shape ``(N_TERRAIN_ROWS, n_nodes)``,
+    rows as named by the module constants (see
+    :class:`landlab_granularflow.terrain.Terrain`); the fluxes of the row's
+    x-faces and of the y-faces below and above it are in the band's flux
+    slots, the slopes of its nodes in the slope slots (for the bed step of
+    the hydrostatic reconstruction).
+
+    Writes into the rows of ``predicted`` (see :data:`PREDICTED_THICKNESS`)
+    the predicted thickness and momentum, the predicted 3-D speed
+    ``|U| = sqrt(u.G u)``, the basal normal load per unit thickness
+    ``c (g + f_c kappa)_+`` and the predicted bed-normal thickness ``c H`` of
+    evolved cells, and zeros at the other interior nodes. Every node is
+    computed, so that the loop vectorises (skipping the nodes that are not
+    evolved would be a branch around the body).
+    """
+    start = np.uintp(row) * nc
+    for col in range(_ONE, nc - _ONE):
+        i = start + col
+        west = col - _ONE
+        w_e = _face_weight(i, i + _ONE, static, thickness, film, kind, lock)
+        w_w = _face_weight(i, i - _ONE, static, thickness, film, kind, lock)
+        w_n = _face_weight(i, i + nc, static, thickness, film, kind, lock)
+        w_s = _face_weight(i, i - nc, static, thickness, film, kind, lock)
+
+        mass_e = w_e * fluxes[band, _X_FLUXES, col]
+        mass_w = w_w * fluxes[band, _X_FLUXES, west]
+        mass_n = w_n * fluxes[band, north_slot, col]
+        mass_s = w_s * fluxes[band, south_slot, col]
+        d_h = -(mass_e - mass_w) / dx - (mass_n - mass_s) / dy
+
+        adv_x = -(
+            w_e * fluxes[band, _X_FLUXES + 1, col] - w_w * fluxes[band, _X_FLUXES + 1, west]
+        ) / dx - (
+            w_n * fluxes[band, north_slot + 2, col] - w_s * fluxes[band, south_slot + 2, col]
+        ) / dy
+        adv_y = -(
+            w_e * fluxes[band, _X_FLUXES + 2, col] - w_w * fluxes[band, _X_FLUXES + 2, west]
+        ) / dx - (
+            w_n * fluxes[band, north_slot + 1, col] - w_s * fluxes[band, south_slot + 1, col]
+        ) / dy
+
+        h = thickness[i]
+        force_x = -(fluxes[band, _X_FLUXES + 3, col] - fluxes[band, _X_FLUXES + 4, west]) / dx
+        force_y = -(fluxes[band, north_slot + 3, col] - fluxes[band, south_slot + 4, col]) / dy
+        if seed_form:
+            force_x *= kx[i]
+            force_y *= ky[i]
+        if wb:
+            # Centred in-cell bed term of the second-order hydrostatic
+            # reconstruction: -g_n H db, with db the reconstructed bed step.
+            bed_x = slopes[band, _X_SLOPES + 3, col]
+            bed_y = slopes[band, y_slot + 3, col]
+            force_x -= terrain[NORMAL_GRAVITY, i] * h * bed_x / dx
+            force_y -= terrain[NORMAL_GRAVITY, i] * h * bed_y / dy
+        force_x += h * terrain[GRAVITY_X, i]
+        force_y += h * terrain[GRAVITY_Y, i]
+
+        ui = u[i]
+        vi = v[i]
+        kappa = (
+            ui * ui * terrain[HESSIAN_XX, i]
+            + 2.0 * ui * vi * terrain[HESSIAN_XY, i]
+            + vi * vi * terrain[HESSIAN_YY, i]
+        )
+        acc_x = (
+            terrain[INVERSE_METRIC_XX, i] * force_x
+            + terrain[INVERSE_METRIC_XY, i] * force_y
+        )
+        acc_y = (
+            terrain[INVERSE_METRIC_XY, i] * force_x
+            + terrain[INVERSE_METRIC_YY, i] * force_y
+        )
+        # The metric term keeps wet material on the bed.
+        wet = h > film
+        acc_x = acc_x - kappa * h * terrain[METRIC_X, i] if wet else acc_x
+        acc_y = acc_y - kappa * h * terrain[METRIC_Y, i] if wet else acc_y
+
+        h_new = max(h + dt * d_h, 0.0)
+        px = qx[i] + dt * (adv_x + acc_x)
+        py = qy[i] + dt * (adv_y + acc_y)
+        un = px / h_new
+        vn = py / h_new
+        w = un * terrain[SLOPE_X, i] + vn * terrain[SLOPE_Y, i]
+        speed = math.sqrt(un * un + vn * vn + w * w) if h_new > 0.0 else 0.0
+        load = max(
+            terrain[NORMAL_GRAVITY, i] + centripetal * terrain[COSINE, i] * kappa,
+            0.0,
+        )
+        # Stored unconditionally (a conditional store is a branch), zero
+        # where the node is not evolved.
+        active = kind[i] == ACTIVE
+        predicted[PREDICTED_THICKNESS, i] = h_new if active else 0.0
+        predicted[PREDICTED_QX, i] = px if active else 0.0
+        predicted[PREDICTED_QY, i] = py if active else 0.0
+        predicted[PREDICTED_SPEED, i] = speed if active else 0.0
+        predicted[PREDICTED_NORMAL_LOAD, i] = load if active else 0.0
+        predicted[PREDICTED_NORMAL_THICKNESS, i] = (
+            terrain[COSINE, i] * h_new if active else 0.0
+        )
+
+
+@nb.njit(inline="always", **_JIT)
+def _row_outflow(
+    band, row, nc, dx, dy, kind, fluxes, south_slot, north_slot, boundary_nodes, boundary_start
+):  # fmt: skip
+    """Volume flux (m^3/s) out of the cells of ``row`` to open boundary nodes.
+
+    ``boundary_nodes[boundary_start[row]:boundary_start[row + 1]]`` are the
+    evolved cells of the row next to an open node. The static-face lock
+    never closes a face to an open node, so the raw mass fluxes are the ones
+    the cells lose.
+    """
+    start = np.uintp(row) * nc
+    outflow = 0.0
+    for k in range(boundary_start[row], boundary_start[row + 1]):
+        i = np.uintp(boundary_nodes[k])
+        col = i - start
+        leaving = 0.0
+        if kind[i + _ONE] == OPEN:
+            leaving += fluxes[band, _X_FLUXES, col] * dy
+        if kind[i - _ONE] == OPEN:
+            leaving -= fluxes[band, _X_FLUXES, col - _ONE] * dy
+        if kind[i + nc] == OPEN:
+            leaving += fluxes[band, north_slot, col] * dx
+        if kind[i - nc] == OPEN:
+            leaving -= fluxes[band, south_slot, col] * dx
+        outflow += leaving
+    return outflow
 
 
 @nb.njit(**_PAR)
-def node_update(
+def sweep(
+    update,
     n_cols,
     dx,
     dy,
@@ -256,204 +527,234 @@ def node_update(
     ky,
     kind,
     terrain,
-    flux_x,
-    flux_y,
     bed,
+    face_gravity_x,
+    face_gravity_y,
+    face_nu_x,
+    face_nu_y,
     static,
     lock,
     film,
     centripetal,
     seed_form,
     wb,
-    thickness_new,
-    qx_new,
-    qy_new,
-    speed_new,
-    normal_load,
+    conservative,
+    boundary_nodes,
+    boundary_start,
+    slopes,
+    fluxes,
+    speeds,
+    row_speed,
+    row_outflow,
+    predicted,
 ):
-    """Predict the state after ``dt`` without basal friction (form B update).
+    """Face fluxes and, with ``update``, the node update of a stage.
 
-    ``terrain`` has shape ``(N_TERRAIN_ROWS, n_nodes)``, rows as named by the
-    module constants (see :class:`landlab_granularflow.terrain.Terrain`).
+    Without ``update`` only the wave speeds are wanted:
+    ``row_speed[row, 0]`` and ``row_speed[row, 1]`` receive the largest x
+    and y wave speeds of the faces in that row (for the CFL condition). With
+    ``update``, :func:`_update_row` predicts every row after ``dt`` into
+    ``predicted`` (shape ``(N_PREDICTED_ROWS, n_nodes)``), and
+    ``row_outflow[row]`` receives the volume flux (m^3/s) out of the row
+    through open boundaries.
 
-    Writes the predicted thickness and momentum, the predicted 3-D speed
-    ``|U| = sqrt(u.G u)`` and the basal normal load per unit thickness
-    ``c (g + f_c kappa)_+``. Returns the volume flux (m^3/s) through open
-    boundary faces.
+    The rows are split into bands of :data:`BAND_ROWS` rows, swept upwards;
+    each row reconstructs its nodes once per axis (``slopes``), computes the
+    fluxes of its x-faces and of the y-faces above it (``fluxes``), and
+    updates its nodes from those and the y-fluxes below it, kept from the
+    row before. The fluxes never leave the cache. ``slopes``, ``fluxes``
+    and ``speeds`` are scratch of the shapes :func:`scratch_shapes` gives.
     """
     n_rows = thickness.size // n_cols
-    outflow = 0.0
-    for row in nb.prange(n_rows):
-        for col in range(n_cols):
-            i = row * n_cols + col
-            if kind[i] != ACTIVE:
-                continue
-            west = i - 1
-            south = i - n_cols
-            w_e = _face_weight(i, i + 1, static, thickness, film, kind, lock)
-            w_w = _face_weight(i, west, static, thickness, film, kind, lock)
-            w_n = _face_weight(i, i + n_cols, static, thickness, film, kind, lock)
-            w_s = _face_weight(i, south, static, thickness, film, kind, lock)
+    nc = np.uintp(n_cols)
+    n_band = slopes.shape[0]
+    band_rows = -(-n_rows // n_band)
+    for band in nb.prange(n_band):
+        first = band * band_rows
+        last = min(first + band_rows, n_rows)
+        y_here = _Y_SLOPES
+        y_next = _OTHER_Y_SLOPES
+        south = _Y_FLUXES
+        north = _OTHER_Y_FLUXES
+        _store_row_slopes(
+            slopes, band, y_here, first, n_rows, nc, nc, thickness, v, u, bed, kind, wb
+        )
+        if update and first > 0:
+            # The y-faces below the band, for the update of its first row.
+            _store_row_slopes(
+                slopes, band, y_next, first - 1, n_rows, nc, nc, thickness, v, u, bed, kind, wb
+            )  # fmt: skip
+            _store_row_fluxes(
+                fluxes, band, south, slopes, y_next, y_here, _ZERO,
+                np.uintp(first - 1) * nc, nc, nc, thickness, v, u, bed, ky, kind,
+                face_gravity_y, face_nu_y, wb, conservative,
+            )  # fmt: skip
+        for row in range(first, last):
+            start = np.uintp(row) * nc
+            has_north = row < n_rows - 1
+            _store_row_slopes(
+                slopes, band, _X_SLOPES, row, n_rows, nc, _ONE, thickness, u, v, bed, kind, wb
+            )  # fmt: skip
+            if has_north:
+                _store_row_slopes(
+                    slopes, band, y_next, row + 1, n_rows, nc, nc, thickness, v, u, bed,
+                    kind, wb,
+                )  # fmt: skip
+            if not update:
+                _store_row_speeds(
+                    speeds, band, slopes, _X_SLOPES, _X_SLOPES, _ONE, start, nc - _ONE, _ONE,
+                    thickness, u, v, bed, kx, kind, face_gravity_x, face_nu_x, wb,
+                )  # fmt: skip
+                row_speed[row, 0] = _row_max(speeds, band, nc - _ONE)
+                row_speed[row, 1] = 0.0
+                if has_north:
+                    _store_row_speeds(
+                        speeds, band, slopes, y_here, y_next, _ZERO, start, nc, nc,
+                        thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb,
+                    )  # fmt: skip
+                    row_speed[row, 1] = _row_max(speeds, band, nc)
+            elif has_north:
+                # The y-faces above this row (below the next one), and for
+                # interior rows the x-faces and the node update.
+                _store_row_fluxes(
+                    fluxes, band, north, slopes, y_here, y_next, _ZERO, start, nc, nc,
+                    thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb,
+                    conservative,
+                )  # fmt: skip
+                if row > 0:
+                    _store_row_fluxes(
+                        fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
+                        nc - _ONE, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
+                        face_nu_x, wb, conservative,
+                    )  # fmt: skip
+                    _update_row(
+                        band, row, nc, dx, dy, dt, thickness, qx, qy, u, v, kx, ky, kind,
+                        terrain, slopes, y_here, fluxes, south, north, static, lock, film,
+                        centripetal, seed_form, wb, predicted,
+                    )  # fmt: skip
+                    row_outflow[row] = _row_outflow(
+                        band, row, nc, dx, dy, kind, fluxes, south, north, boundary_nodes,
+                        boundary_start,
+                    )
+            y_here, y_next = y_next, y_here
+            south, north = north, south
 
-            mass_e = w_e * flux_x[0, i]
-            mass_w = w_w * flux_x[0, west]
-            mass_n = w_n * flux_y[0, i]
-            mass_s = w_s * flux_y[0, south]
-            d_h = -(mass_e - mass_w) / dx - (mass_n - mass_s) / dy
-            leaving = 0.0
-            if kind[i + 1] == OPEN:
-                leaving += mass_e * dy
-            if kind[west] == OPEN:
-                leaving -= mass_w * dy
-            if kind[i + n_cols] == OPEN:
-                leaving += mass_n * dx
-            if kind[south] == OPEN:
-                leaving -= mass_s * dx
-            outflow += leaving
 
-            adv_x = -(w_e * flux_x[1, i] - w_w * flux_x[1, west]) / dx - (
-                w_n * flux_y[2, i] - w_s * flux_y[2, south]
-            ) / dy
-            adv_y = -(w_e * flux_x[2, i] - w_w * flux_x[2, west]) / dx - (
-                w_n * flux_y[1, i] - w_s * flux_y[1, south]
-            ) / dy
+@nb.njit(inline="always", **_JIT)
+def _desingularised(h, qx, qy, film4):
+    """Velocities ``u = sqrt(2) H q / sqrt(H^4 + max(H^4, eps^4))`` and ``H u``.
 
-            h = thickness[i]
-            force_x = -(flux_x[3, i] - flux_x[4, west]) / dx
-            force_y = -(flux_y[3, i] - flux_y[4, south]) / dy
-            if seed_form:
-                force_x *= kx[i]
-                force_y *= ky[i]
-            if wb:
-                # Centred in-cell bed term of the second-order hydrostatic
-                # reconstruction: -g_n H db, with db the reconstructed bed step.
-                bed_x = _limited_surface_difference(
-                    thickness, bed, i, 1, kind
-                ) - _limited_difference(thickness, i, 1, kind)
-                bed_y = _limited_surface_difference(
-                    thickness, bed, i, n_cols, kind
-                ) - _limited_difference(thickness, i, n_cols, kind)
-                force_x -= terrain[NORMAL_GRAVITY, i] * h * bed_x / dx
-                force_y -= terrain[NORMAL_GRAVITY, i] * h * bed_y / dy
-            force_x += h * terrain[GRAVITY_X, i]
-            force_y += h * terrain[GRAVITY_Y, i]
+    Kurganov & Petrova (2007): equal to ``q / H`` for ``H >= eps`` and going
+    smoothly to zero in thinner films. Returns ``(u, v, H u, H v)``; the
+    momentum is reset to ``H u`` so that films carry no spurious speed.
+    """
+    h4 = h * h * h * h
+    factor = math.sqrt(2.0) * h / math.sqrt(h4 + max(h4, film4))
+    dry = h <= 0.0
+    u = 0.0 if dry else factor * qx
+    v = 0.0 if dry else factor * qy
+    return u, v, 0.0 if dry else h * u, 0.0 if dry else h * v
 
-            ui = u[i]
-            vi = v[i]
-            kappa = (
-                ui * ui * terrain[HESSIAN_XX, i]
-                + 2.0 * ui * vi * terrain[HESSIAN_XY, i]
-                + vi * vi * terrain[HESSIAN_YY, i]
-            )
-            acc_x = (
-                terrain[INVERSE_METRIC_XX, i] * force_x
-                + terrain[INVERSE_METRIC_XY, i] * force_y
-            )
-            acc_y = (
-                terrain[INVERSE_METRIC_XY, i] * force_x
-                + terrain[INVERSE_METRIC_YY, i] * force_y
-            )
-            if h > film:
-                acc_x -= kappa * h * terrain[METRIC_X, i]
-                acc_y -= kappa * h * terrain[METRIC_Y, i]
 
-            h_new = max(h + dt * d_h, 0.0)
-            px = qx[i] + dt * (adv_x + acc_x)
-            py = qy[i] + dt * (adv_y + acc_y)
-            thickness_new[i] = h_new
-            qx_new[i] = px
-            qy_new[i] = py
-            if h_new > 0.0:
-                un = px / h_new
-                vn = py / h_new
-                w = un * terrain[SLOPE_X, i] + vn * terrain[SLOPE_Y, i]
-                speed_new[i] = math.sqrt(un * un + vn * vn + w * w)
-            else:
-                speed_new[i] = 0.0
-            normal_load[i] = max(
-                terrain[NORMAL_GRAVITY, i]
-                + centripetal * terrain[COSINE, i] * kappa,
-                0.0,
-            )
-    return outflow
+@nb.njit(inline="always", **_JIT)
+def _at_rest(kind, h, qx, qy, film):
+    """True for a wet evolved cell without momentum (a candidate to be static)."""
+    return (kind == ACTIVE) & (h > film) & (qx == 0.0) & (qy == 0.0)
 
 
 @nb.njit(**_PAR)
-def desingularised_velocity(n_cols, thickness, qx, qy, film, u, v):
-    """Velocities ``u = sqrt(2) H q / sqrt(H^4 + max(H^4, eps^4))``.
+def desingularised_velocity(n_cols, thickness, qx, qy, film, kind, u, v):
+    """Desingularised velocities of every node (see :func:`_desingularised`).
 
-    Kurganov & Petrova (2007): equal to ``q / H`` for ``H >= eps`` and going
-    smoothly to zero in thinner films. The momentum is reset to ``H u`` so
-    that films carry no spurious speed.
+    ``qx`` and ``qy`` are reset to ``H u`` in place. Returns the number of
+    wet evolved cells then at rest (see :func:`mark_static`).
     """
     n_rows = thickness.size // n_cols
+    nc = np.uintp(n_cols)
     film4 = film**4
-    root2 = math.sqrt(2.0)
+    resting = 0
     for row in nb.prange(n_rows):
-        for i in range(row * n_cols, (row + 1) * n_cols):
+        start = np.uintp(row) * nc
+        for i in range(start, start + nc):
             h = thickness[i]
-            if h <= 0.0:
-                u[i] = 0.0
-                v[i] = 0.0
-                qx[i] = 0.0
-                qy[i] = 0.0
-                continue
-            h4 = h * h * h * h
-            factor = root2 * h / math.sqrt(h4 + max(h4, film4))
-            u[i] = factor * qx[i]
-            v[i] = factor * qy[i]
-            qx[i] = h * u[i]
-            qy[i] = h * v[i]
+            ui, vi, pxi, pyi = _desingularised(h, qx[i], qy[i], film4)
+            u[i] = ui
+            v[i] = vi
+            qx[i] = pxi
+            qy[i] = pyi
+            resting += _at_rest(kind[i], h, pxi, pyi, film)
+    return resting
 
 
 @nb.njit(inline="always", **_JIT)
 def _derivative(values, i, stride, spacing, usable_low, usable_high):
-    if usable_low and usable_high:
-        return (values[i + stride] - values[i - stride]) / (2.0 * spacing)
-    if usable_high:
-        return (values[i + stride] - values[i]) / spacing
-    if usable_low:
-        return (values[i] - values[i - stride]) / spacing
-    return 0.0
+    """Central difference, one-sided where only one neighbour is usable, else 0.
+
+    All three differences are computed and one is selected, so that the
+    loop has no branches to vectorise around (the neighbours exist: ``i``
+    is an interior node).
+    """
+    low = values[i - stride]
+    here = values[i]
+    high = values[i + stride]
+    central = (high - low) / (2.0 * spacing)
+    forward = (high - here) / spacing
+    backward = (here - low) / spacing
+    one_sided = forward if usable_high else (backward if usable_low else 0.0)
+    return central if usable_low and usable_high else one_sided
+
+
+@nb.njit(inline="always", **_JIT)
+def _wet(i, thickness, kind, film):
+    """True at a wet evolved cell."""
+    return (kind[i] == ACTIVE) & (thickness[i] > film)
 
 
 @nb.njit(**_PAR)
 def velocity_gradients(n_cols, dx, dy, thickness, u, v, kind, film, gradients):
     """Velocity gradients at wet evolved nodes, ``gradients[0:4] = du/dx,
     du/dy, dv/dx, dv/dy``; central, one-sided next to dry or non-evolved
-    nodes, zero at dry nodes."""
+    nodes, zero at dry nodes.
+
+    Only interior nodes are visited: the perimeter is never evolved, so its
+    entries keep the zeros the array starts with.
+    """
     n_rows = thickness.size // n_cols
-    for row in nb.prange(n_rows):
-        for i in range(row * n_cols, (row + 1) * n_cols):
-            if kind[i] != ACTIVE or thickness[i] <= film:
-                gradients[0, i] = 0.0
-                gradients[1, i] = 0.0
-                gradients[2, i] = 0.0
-                gradients[3, i] = 0.0
-                continue
-            west = kind[i - 1] == ACTIVE and thickness[i - 1] > film
-            east = kind[i + 1] == ACTIVE and thickness[i + 1] > film
-            south = kind[i - n_cols] == ACTIVE and thickness[i - n_cols] > film
-            north = kind[i + n_cols] == ACTIVE and thickness[i + n_cols] > film
-            gradients[0, i] = _derivative(u, i, 1, dx, west, east)
-            gradients[1, i] = _derivative(u, i, n_cols, dy, south, north)
-            gradients[2, i] = _derivative(v, i, 1, dx, west, east)
-            gradients[3, i] = _derivative(v, i, n_cols, dy, south, north)
+    nc = np.uintp(n_cols)
+    for row in nb.prange(1, n_rows - 1):
+        start = np.uintp(row) * nc
+        for i in range(start + _ONE, start + nc - _ONE):
+            dry = (kind[i] != ACTIVE) | (thickness[i] <= film)
+            west = _wet(i - _ONE, thickness, kind, film)
+            east = _wet(i + _ONE, thickness, kind, film)
+            south = _wet(i - nc, thickness, kind, film)
+            north = _wet(i + nc, thickness, kind, film)
+            du_dx = _derivative(u, i, _ONE, dx, west, east)
+            du_dy = _derivative(u, i, nc, dy, south, north)
+            dv_dx = _derivative(v, i, _ONE, dx, west, east)
+            dv_dy = _derivative(v, i, nc, dy, south, north)
+            gradients[0, i] = 0.0 if dry else du_dx
+            gradients[1, i] = 0.0 if dry else du_dy
+            gradients[2, i] = 0.0 if dry else dv_dx
+            gradients[3, i] = 0.0 if dry else dv_dy
 
 
 @nb.njit(**_PAR)
 def mark_static(n_cols, thickness, qx, qy, factor, kind, film, static):
-    """Flag wet cells that were at rest and that friction keeps at rest."""
+    """Flag wet cells that were at rest and that friction keeps at rest.
+
+    Returns the number of static cells. None can be static where no cell is
+    at rest to begin with, which :func:`desingularised_velocity` and
+    :func:`combine_stage` count, so that the solver can skip this pass.
+    """
     n_rows = thickness.size // n_cols
+    nc = np.uintp(n_cols)
     count = 0
     for row in nb.prange(n_rows):
-        for i in range(row * n_cols, (row + 1) * n_cols):
-            is_static = (
-                kind[i] == ACTIVE
-                and thickness[i] > film
-                and qx[i] == 0.0
-                and qy[i] == 0.0
-                and factor[i] == 0.0
+        start = np.uintp(row) * nc
+        for i in range(start, start + nc):
+            is_static = _at_rest(kind[i], thickness[i], qx[i], qy[i], film) & (
+                factor[i] == 0.0
             )
             static[i] = is_static
             count += is_static
@@ -463,21 +764,46 @@ def mark_static(n_cols, thickness, qx, qy, factor, kind, film, static):
 @nb.njit(**_PAR)
 def combine_stage(
     n_cols, keep, thickness_old, qx_old, qy_old, thickness_new, qx_new, qy_new,
-    factor, static, kind, thickness, qx, qy,
+    factor, static, kind, film, thickness, qx, qy, u, v,
 ):  # fmt: skip
     """``state = keep * old + (1 - keep) * (new with friction factor)``.
 
-    ``keep`` is 0 for the first SSP-RK2 stage and 1/2 for the second.
+    ``keep`` is 0 for the first SSP-RK2 stage and 1/2 for the second. The
+    desingularised velocities of the combined state go to ``u`` and ``v``
+    (and its momentum is reset to ``H u``, see :func:`_desingularised`), so
+    that the next stage and the hazard maps find them ready.
+
+    Nodes that are not evolved hold no material: their state is set to zero
+    (which it already is) rather than skipped, so that the loop has no
+    branch and vectorises.
+
+    Returns the number of wet evolved cells at rest in the combined state
+    (see :func:`mark_static`).
     """
     n_rows = thickness.size // n_cols
+    nc = np.uintp(n_cols)
+    film4 = film**4
+    resting = 0
     for row in nb.prange(n_rows):
-        for i in range(row * n_cols, (row + 1) * n_cols):
-            if kind[i] != ACTIVE:
-                continue
+        start = np.uintp(row) * nc
+        for i in range(start, start + nc):
+            active = kind[i] == ACTIVE
             f = 0.0 if static[i] else factor[i]
-            thickness[i] = keep * thickness_old[i] + (1.0 - keep) * thickness_new[i]
-            qx[i] = keep * qx_old[i] + (1.0 - keep) * f * qx_new[i]
-            qy[i] = keep * qy_old[i] + (1.0 - keep) * f * qy_new[i]
+            # A cell that friction stops in the second stage stops at the end
+            # of the step: averaging with the old momentum would only halve
+            # it, step after step, and a deposit would never come to rest.
+            moving = 0.0 if keep > 0.0 and f == 0.0 else 1.0
+            h = keep * thickness_old[i] + (1.0 - keep) * thickness_new[i]
+            px = moving * (keep * qx_old[i] + (1.0 - keep) * f * qx_new[i])
+            py = moving * (keep * qy_old[i] + (1.0 - keep) * f * qy_new[i])
+            ui, vi, pxi, pyi = _desingularised(h, px, py, film4)
+            thickness[i] = h if active else 0.0
+            qx[i] = pxi if active else 0.0
+            qy[i] = pyi if active else 0.0
+            u[i] = ui if active else 0.0
+            v[i] = vi if active else 0.0
+            resting += _at_rest(kind[i], h, pxi, pyi, film)
+    return resting
 
 
 @nb.njit(**_PAR)
@@ -487,8 +813,10 @@ def update_peaks(
 ):  # fmt: skip
     """Running hazard maps from the current state (bed-normal depth h = c H)."""
     n_rows = thickness.size // n_cols
+    nc = np.uintp(n_cols)
     for row in nb.prange(n_rows):
-        for i in range(row * n_cols, (row + 1) * n_cols):
+        start = np.uintp(row) * nc
+        for i in range(start, start + nc):
             if kind[i] != ACTIVE:
                 continue
             depth = terrain[COSINE, i] * thickness[i]

@@ -9,16 +9,24 @@ scratch arrays of a stage, and the time loop. Geometry comes from a
 
 One stage (spec section 5, ``dem_metric.md`` section 3.2):
 
-1. desingularised velocities ``u = q / H`` (Kurganov-Petrova);
+1. desingularised velocities ``u = q / H`` (Kurganov-Petrova): the SSP-RK2
+   combination (step 7) leaves those of its result ready, and the first
+   stage of a step applies the desingularisation to its state once more
+   (see :meth:`FiniteVolumeSolver._stage`);
 2. velocity gradients and earth-pressure coefficients, if the closure needs
    them;
 3. limited reconstruction and Rusanov fluxes on every face;
 4. node update without friction, the forces projected by ``G^-1``;
 5. basal friction as an implicit projection of the predicted momentum;
 6. the static-face lock: faces between cells that friction holds at rest
-   (or dry ones) carry no flux, and step 4-5 are repeated once if any cell
+   (or dry ones) carry no flux, and step 3-5 are repeated once if any cell
    is static;
-7. SSP-RK2 combination.
+7. SSP-RK2 combination, and the velocities of the combined state.
+
+Steps 3 and 4 are one pass, :func:`._kernels.sweep`, which keeps the fluxes
+of a few rows in cache instead of storing them; the first stage of a step
+runs a speeds-only sweep before it, for the CFL step. Every array the time
+loop touches is allocated in the constructor; the kernels allocate nothing.
 """
 
 import math
@@ -97,18 +105,27 @@ class FiniteVolumeSolver:
         self.u = np.zeros(n)
         self.v = np.zeros(n)
         self._stage_state = (np.zeros(n), np.zeros(n), np.zeros(n))
-        self._predicted = (np.zeros(n), np.zeros(n), np.zeros(n))
-        self._speed = np.zeros(n)
-        self._normal_load = np.zeros(n)
-        self._normal_thickness = np.zeros(n)
+        # What a stage predicts, one array so that the kernel takes one
+        # argument for it; the rows are named views.
+        self._prediction = np.zeros((kernels.N_PREDICTED_ROWS, n))
+        self._predicted = tuple(
+            self._prediction[row]
+            for row in (kernels.PREDICTED_THICKNESS, kernels.PREDICTED_QX, kernels.PREDICTED_QY)
+        )
+        self._speed = self._prediction[kernels.PREDICTED_SPEED]
+        self._normal_load = self._prediction[kernels.PREDICTED_NORMAL_LOAD]
+        self._normal_thickness = self._prediction[kernels.PREDICTED_NORMAL_THICKNESS]
         self._factor = np.zeros(n)
         self._static = np.zeros(n, dtype=np.uint8)
+        self._static_count = 0
         self._kx = np.ones(n)
         self._ky = np.ones(n)
         self._gradients = np.zeros((4, n))
-        self._flux_x = np.zeros((5, n))
-        self._flux_y = np.zeros((5, n))
         self._row_speed = np.zeros((self._n_rows, 2))
+        self._row_outflow = np.zeros(self._n_rows)
+        self._scratch = tuple(
+            np.zeros(shape) for shape in kernels.scratch_shapes(self._n_rows, self._n_cols)
+        )
 
     def set_geometry(self, kind, terrain):
         """Replace the node kinds and the bed geometry (same raster shape)."""
@@ -119,6 +136,17 @@ class FiniteVolumeSolver:
         ):
             raise ValueError("perimeter nodes cannot be evolved cells")
         self._kind = np.ascontiguousarray(kind, dtype=np.int8).ravel()
+        # Evolved cells next to an open node, in node order: the only cells
+        # whose faces carry material out (see kernels._row_outflow).
+        is_open = kind == kernels.OPEN
+        near_open = np.zeros_like(is_open)
+        near_open[1:-1, 1:-1] = (
+            is_open[1:-1, :-2] | is_open[1:-1, 2:] | is_open[:-2, 1:-1] | is_open[2:, 1:-1]
+        )
+        self._boundary_nodes = np.flatnonzero((kind == kernels.ACTIVE) & near_open)
+        self._boundary_start = np.searchsorted(
+            self._boundary_nodes, np.arange(self._n_rows + 1) * self._n_cols
+        )
         self.terrain = terrain
 
     @property
@@ -155,7 +183,10 @@ class FiniteVolumeSolver:
 
     def stable_time_step(self):
         """Largest step (s) that the CFL condition allows for the current state."""
-        self._fluxes(self.thickness, self.qx, self.qy)
+        state = (self.thickness, self.qx, self.qy)
+        self._update_velocity(*state)
+        self._coefficients(self.thickness)
+        self._sweep(state, 0.0, update=False, lock=False)
         return self._cfl_step(math.inf)
 
     def advance(self, duration, *, start_time=0.0, peaks=None):
@@ -190,44 +221,59 @@ class FiniteVolumeSolver:
             elapsed = duration if dt >= remaining else elapsed + dt
             outflow += lost
             steps += 1
-            self._update_velocity(self.thickness, self.qx, self.qy)
             if peaks is not None:
                 peaks.update(start_time + elapsed, self)
         return steps, outflow, dt
 
     def _step(self, remaining, time):
         stage = self._stage_state
-        dt, out_first = self._stage((self.thickness, self.qx, self.qy), None, remaining, time)
-        kernels.combine_stage(
-            self._n_cols, 0.0, *stage, *self._predicted, self._factor,
-            self._static, self._kind, *stage,
-        )  # fmt: skip
-        _, out_second = self._stage(stage, dt, remaining, time)
-        kernels.combine_stage(
-            self._n_cols, 0.5, self.thickness, self.qx, self.qy, *self._predicted,
-            self._factor, self._static, self._kind, self.thickness, self.qx, self.qy,
-        )  # fmt: skip
+        state = (self.thickness, self.qx, self.qy)
+        dt, out_first = self._stage(state, None, remaining, time)
+        resting = self._combine(0.0, stage, stage)
+        _, out_second = self._stage(stage, dt, remaining, time, resting)
+        self._combine(0.5, state, state)
         return dt, 0.5 * dt * (out_first + out_second)
 
+    def _combine(self, keep, old, out):
+        """SSP-RK2 combination of ``old`` and the prediction into ``out``.
+
+        Also leaves the velocities of ``out`` in :attr:`u` and :attr:`v`;
+        returns the number of cells at rest in ``out``.
+        """
+        return kernels.combine_stage(
+            self._n_cols, keep, *old, *self._predicted, self._factor, self._static,
+            self._kind, self.film_thickness, *out, self.u, self.v,
+        )  # fmt: skip
+
     def _update_velocity(self, thickness, qx, qy):
-        kernels.desingularised_velocity(
-            self._n_cols, thickness, qx, qy, self.film_thickness, self.u, self.v
+        """Desingularise a state in place; returns the number of cells at rest."""
+        return kernels.desingularised_velocity(
+            self._n_cols, thickness, qx, qy, self.film_thickness, self._kind, self.u, self.v
         )
 
-    def _fluxes(self, thickness, qx, qy):
-        self._update_velocity(thickness, qx, qy)
+    def _coefficients(self, thickness):
+        """Earth-pressure coefficients of a state whose velocities are in u, v."""
         if self.earth_pressure.needs_velocity_gradients:
             kernels.velocity_gradients(
                 self._n_cols, self._dx, self._dy, thickness, self.u, self.v,
                 self._kind, self.film_thickness, self._gradients,
             )  # fmt: skip
         self.earth_pressure.coefficients(self._gradients, self._kx, self._ky)
+
+    def _sweep(self, state, dt, *, update, lock):
+        """Face fluxes of ``state`` and, with ``update``, its prediction after ``dt``.
+
+        See :func:`._kernels.sweep`; the coefficients and the velocities in
+        :attr:`u` and :attr:`v` must be those of the state.
+        """
         t = self.terrain
-        kernels.face_fluxes(
-            self._n_cols, thickness, self.u, self.v, t.bed, self._kx, self._ky,
-            self._kind, t.face_gravity_x, t.face_gravity_y, t.face_nu_x, t.face_nu_y,
-            self._well_balanced, not self._seed_form, self._flux_x, self._flux_y,
-            self._row_speed,
+        kernels.sweep(
+            update, self._n_cols, self._dx, self._dy, dt, *state, self.u, self.v,
+            self._kx, self._ky, self._kind, t.table, t.bed, t.face_gravity_x,
+            t.face_gravity_y, t.face_nu_x, t.face_nu_y, self._static, lock,
+            self.film_thickness, self._centripetal, self._seed_form, self._well_balanced,
+            not self._seed_form, self._boundary_nodes, self._boundary_start, *self._scratch,
+            self._row_speed, self._row_outflow, self._prediction,
         )  # fmt: skip
 
     def _cfl_step(self, remaining):
@@ -238,34 +284,47 @@ class FiniteVolumeSolver:
             return remaining
         return min(self.cfl / rate, remaining)
 
-    def _stage(self, state, dt, remaining, time):
+    def _stage(self, state, dt, remaining, time, resting=None):
+        """One stage from ``state``; returns the step and the outflow rate (m^3/s).
+
+        ``dt`` is None for the first stage of a step, which chooses the step;
+        ``resting`` is the number of cells at rest in ``state`` (the first
+        stage counts them itself).
+        """
         thickness, qx, qy = state
-        self._fluxes(thickness, qx, qy)
         if dt is None:
+            # The step's state is already desingularised (by set_state or the
+            # last combination); desingularising it again is a no-op to
+            # round-off where H >= eps, but in films it damps u a second
+            # time. The scheme has always done so, and dropping it would
+            # change the results in films, so the first stage keeps it.
+            resting = self._update_velocity(thickness, qx, qy)
+        self._coefficients(thickness)
+        if dt is None:
+            self._sweep(state, 0.0, update=False, lock=False)
             try:
                 dt = self._cfl_step(remaining)
             except NumericalInstabilityError as error:
                 raise NumericalInstabilityError(f"{error} at t = {time:.6g} s") from None
-        outflow = self._predict(thickness, qx, qy, dt, lock=False)
-        if kernels.mark_static(
-            self._n_cols, thickness, qx, qy, self._factor, self._kind,
-            self.film_thickness, self._static,
-        ):  # fmt: skip
-            outflow = self._predict(thickness, qx, qy, dt, lock=True)
-        return dt, outflow
+        self._predict(state, dt, lock=False)
+        if resting:
+            self._static_count = kernels.mark_static(
+                self._n_cols, thickness, qx, qy, self._factor, self._kind,
+                self.film_thickness, self._static,
+            )  # fmt: skip
+        elif self._static_count:
+            # No cell at rest, so none static: what mark_static would write.
+            self._static.fill(0)
+            self._static_count = 0
+        if self._static_count:
+            self._predict(state, dt, lock=True)
+        # The lock never closes a face to an open node: the outflow is the
+        # same with or without it.
+        return dt, float(self._row_outflow.sum())
 
-    def _predict(self, thickness, qx, qy, dt, lock):
-        """Node update and friction factor; returns the outflow rate, m^3/s."""
-        t = self.terrain
-        outflow = kernels.node_update(
-            self._n_cols, self._dx, self._dy, dt, thickness, qx, qy, self.u, self.v,
-            self._kx, self._ky, self._kind, t.table, self._flux_x, self._flux_y,
-            t.bed, self._static, lock, self.film_thickness, self._centripetal,
-            self._seed_form, self._well_balanced, *self._predicted, self._speed,
-            self._normal_load,
-        )  # fmt: skip
-        np.multiply(t.cosine, self._predicted[0], out=self._normal_thickness)
+    def _predict(self, state, dt, lock):
+        """Node update and friction factor."""
+        self._sweep(state, dt, update=True, lock=lock)
         self.basal_friction.friction_factor(
             self._speed, self._normal_load, self._normal_thickness, dt, self._factor
         )
-        return outflow

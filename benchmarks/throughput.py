@@ -1,0 +1,190 @@
+"""Throughput of the full second-order step, in cell-updates per second.
+
+Usage::
+
+    python benchmarks/throughput.py [--size 1000] [--steps 10] [--repeats 3]
+                                    [--threads 1,2]
+
+The case is a ``size x size`` :class:`~landlab.RasterModelGrid` (1 m
+spacing) in DEM mode: a plane ``z = -0.5 x`` sloping along x, 1 m of
+material plus a smooth Gaussian bump on every core node, so that the whole
+domain is wet and flowing (Savage-Hutter earth pressure, 20 degree Coulomb
+friction). For each thread count the script
+
+1. compiles (or loads from the numba cache) every kernel with one short
+   ``run_one_step``, not timed;
+2. times ``run_one_step(steps * calc_time_step())`` (about ``steps``
+   internal SSP-RK2 steps; the exact number is read from
+   :attr:`ShallowGranularFlow.substeps`), median of ``repeats``;
+3. times a minimal *baseline* on the same grid and threads: one pass of a
+   first-order Rusanov shallow-water update written below, the cheapest
+   kernel that still reads every node's neighbours and writes a new state.
+
+A cell-update is one node advanced by one full step, so the rate is
+``n_nodes * steps / wall time``. The machine this runs on is usually shared,
+so absolute rates drift from run to run; the ratio to the in-process
+baseline (measured right after, with the same threads) is the steadier
+figure.
+"""
+
+import argparse
+import math
+import os
+import statistics
+import sys
+import time
+
+import numba as nb
+import numpy as np
+from landlab import RasterModelGrid
+
+from landlab_granularflow import ShallowGranularFlow
+
+GRAVITY = 9.81
+
+
+def build_case(size):
+    """The benchmark grid and component, ready to run."""
+    grid = RasterModelGrid((size, size), xy_spacing=1.0)
+    x, y = grid.x_of_node, grid.y_of_node
+    grid.add_field("topographic__elevation", -0.5 * x, at="node")
+    centre = 0.5 * (size - 1)
+    width = 0.1 * size
+    depth = grid.add_zeros("granular_flow__depth", at="node")
+    core = grid.core_nodes
+    depth[core] = 1.0 + 0.5 * np.exp(
+        -((x[core] - centre) ** 2 + (y[core] - centre) ** 2) / (2.0 * width**2)
+    )
+    flow = ShallowGranularFlow(
+        grid,
+        rheology="savage_hutter",
+        basal_friction_angle=20.0,
+        reference_slope=None,
+    )
+    return grid, flow
+
+
+def time_component(flow, n_nodes, steps, repeats):
+    """Median cell-updates/s of the component, and the steps per repeat."""
+    rates = []
+    counts = []
+    for _ in range(repeats):
+        dt = flow.calc_time_step()  # one flux pass; outside the timed region
+        before = flow.substeps
+        start = time.perf_counter()
+        flow.run_one_step(steps * dt)
+        wall = time.perf_counter() - start
+        taken = flow.substeps - before
+        rates.append(n_nodes * taken / wall)
+        counts.append(taken)
+    return statistics.median(rates), counts
+
+
+# -- baseline ---------------------------------------------------------------
+
+
+@nb.njit(inline="always", cache=True)
+def _rusanov(h_l, qn_l, qt_l, h_r, qn_r, qt_r):
+    """First-order Rusanov flux of the shallow-water equations (g = 9.81)."""
+    un_l = qn_l / h_l if h_l > 0.0 else 0.0
+    ut_l = qt_l / h_l if h_l > 0.0 else 0.0
+    un_r = qn_r / h_r if h_r > 0.0 else 0.0
+    ut_r = qt_r / h_r if h_r > 0.0 else 0.0
+    speed = max(abs(un_l) + math.sqrt(GRAVITY * h_l), abs(un_r) + math.sqrt(GRAVITY * h_r))
+    mass = 0.5 * (qn_l + qn_r) - 0.5 * speed * (h_r - h_l)
+    mom_n = 0.5 * (
+        qn_l * un_l + qn_r * un_r + 0.5 * GRAVITY * (h_l * h_l + h_r * h_r)
+    ) - 0.5 * speed * (qn_r - qn_l)
+    mom_t = 0.5 * (qn_l * ut_l + qn_r * ut_r) - 0.5 * speed * (qt_r - qt_l)
+    return mass, mom_n, mom_t
+
+
+@nb.njit(parallel=True, cache=True)
+def baseline_step(n_cols, dt, h, qx, qy, h_new, qx_new, qy_new):
+    """One forward-Euler pass of first-order Rusanov on the interior nodes.
+
+    ``dt`` is in units of the (unit) node spacing.
+
+    Each node computes its four face fluxes itself (no flux arrays), so this
+    is a single sweep over memory: the floor against which the full
+    second-order step is compared.
+    """
+    n_rows = h.size // n_cols
+    for row in nb.prange(1, n_rows - 1):
+        for i in range(row * n_cols + 1, (row + 1) * n_cols - 1):
+            e_m, e_n, e_t = _rusanov(h[i], qx[i], qy[i], h[i + 1], qx[i + 1], qy[i + 1])
+            w_m, w_n, w_t = _rusanov(h[i - 1], qx[i - 1], qy[i - 1], h[i], qx[i], qy[i])
+            j = i + n_cols
+            n_m, n_n, n_t = _rusanov(h[i], qy[i], qx[i], h[j], qy[j], qx[j])
+            j = i - n_cols
+            s_m, s_n, s_t = _rusanov(h[j], qy[j], qx[j], h[i], qy[i], qx[i])
+            h_new[i] = h[i] - dt * (e_m - w_m + n_m - s_m)
+            qx_new[i] = qx[i] - dt * (e_n - w_n + n_t - s_t)
+            qy_new[i] = qy[i] - dt * (e_t - w_t + n_n - s_n)
+
+
+def time_baseline(grid, steps, repeats):
+    """Median cell-updates/s of ``baseline_step`` on the benchmark's state."""
+    n_cols = grid.shape[1]
+    h = grid.at_node["granular_flow__depth"].copy()
+    qx = h * grid.at_node["granular_flow__x_velocity"]
+    qy = h * grid.at_node["granular_flow__y_velocity"]
+    new = (h.copy(), qx.copy(), qy.copy())
+    dt = 0.1 / (math.sqrt(GRAVITY * h.max()) + 1.0)
+    baseline_step(n_cols, dt, h, qx, qy, *new)  # compile
+    rates = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(steps):
+            baseline_step(n_cols, dt, h, qx, qy, *new)
+            h, qx, qy, new = (*new, (h, qx, qy))
+        wall = time.perf_counter() - start
+        rates.append(h.size * steps / wall)
+    return statistics.median(rates)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--size", type=int, default=1000, help="grid rows = columns")
+    parser.add_argument("--steps", type=int, default=10, help="full steps per repeat")
+    parser.add_argument("--repeats", type=int, default=3, help="repeats (median)")
+    parser.add_argument("--threads", default="1,2", help="numba thread counts, comma separated")
+    args = parser.parse_args(argv)
+    threads = [int(t) for t in args.threads.split(",")]
+    if max(threads) > nb.config.NUMBA_NUM_THREADS:
+        sys.exit(f"at most {nb.config.NUMBA_NUM_THREADS} numba threads here")
+
+    n_nodes = args.size * args.size
+    print(
+        f"grid {args.size} x {args.size} ({n_nodes:,} nodes), {args.steps} steps x "
+        f"{args.repeats} repeats, nproc {os.cpu_count()}, numba {nb.__version__}"
+    )
+    rows = []
+    for n_threads in threads:
+        nb.set_num_threads(n_threads)
+        grid, flow = build_case(args.size)
+        start = time.perf_counter()
+        flow.run_one_step(0.1 * flow.calc_time_step())  # compile, or load the cache
+        warmup = time.perf_counter() - start
+        rate, counts = time_component(flow, n_nodes, args.steps, args.repeats)
+        base = time_baseline(grid, args.steps, args.repeats)
+        rows.append((n_threads, rate, base, counts, warmup))
+
+    print()
+    print(
+        f"{'threads':>7}  {'2nd-order step':>16}  {'1st-order baseline':>18}  "
+        f"{'ratio':>6}  {'steps/repeat':>12}  {'warm-up s':>9}"
+    )
+    for n_threads, rate, base, counts, warmup in rows:
+        print(
+            f"{n_threads:>7}  {rate / 1e6:>11.2f} M/s  {base / 1e6:>13.2f} M/s  "
+            f"{rate / base:>6.3f}  {','.join(map(str, counts)):>12}  {warmup:>9.2f}"
+        )
+    print(
+        "(cell-updates per second, median of repeats; ratio = step / baseline; "
+        f"numba threading layer {nb.threading_layer()})"
+    )
+
+
+if __name__ == "__main__":
+    main()
