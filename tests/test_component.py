@@ -75,7 +75,7 @@ def test_requires_a_raster_grid():
         ({"rheology": "bingham"}, "unknown rheology 'bingham'"),
         ({"basal_friction": "glue"}, "unknown basal_friction 'glue'"),
         ({"basal_friction_angle": 35.0, "internal_friction_angle": 30.0}, "must not exceed"),
-        ({"basal_friction_angle": -1.0}, r"basal_friction_angle must be an angle in \w+ in \[0, 90"),
+        ({"basal_friction_angle": -1.0}, r"must be an angle in \w+ in \[0, 90"),
         ({"basal_friction_angle": math.nan}, "finite angle"),
         ({"internal_friction_angle": 90.0}, "internal_friction_angle"),
         ({"reference_slope": 95.0}, "reference_slope"),

@@ -15,22 +15,17 @@ A law is a small object with validated parameters and one method,
 import numba as nb
 import numpy as np
 
+from ._selectable import Selectable
 from ._validate import angle_in_degrees
 
 
-class BasalFriction:
+class BasalFriction(Selectable):
     """Interface of a basal friction law.
 
     A subclass declared with ``name="..."`` can be selected by that string.
     """
 
     registry = {}
-
-    def __init_subclass__(cls, *, name=None, **kwargs):
-        super().__init_subclass__(**kwargs)
-        if name is not None:
-            BasalFriction.registry[name] = cls
-            cls.name = name
 
     def friction_factor(self, speed, normal_load, thickness, dt, factor):
         """Fill ``factor`` with the momentum scaling of the implicit friction step.

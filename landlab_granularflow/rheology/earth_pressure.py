@@ -14,11 +14,12 @@ import math
 import numba as nb
 import numpy as np
 
+from ._selectable import Selectable
 from ._validate import angle_in_degrees
 from ._validate import positive
 
 
-class EarthPressure:
+class EarthPressure(Selectable):
     """Interface of a lateral stress closure.
 
     A subclass declared with ``name="..."`` can be selected by that string.
@@ -32,12 +33,6 @@ class EarthPressure:
 
     needs_velocity_gradients = False
     registry = {}
-
-    def __init_subclass__(cls, *, name=None, **kwargs):
-        super().__init_subclass__(**kwargs)
-        if name is not None:
-            EarthPressure.registry[name] = cls
-            cls.name = name
 
     def coefficients(self, gradients, kx, ky):
         """Fill ``kx`` and ``ky`` (arrays of shape ``(n_nodes,)``).
