@@ -17,7 +17,7 @@ once per axis, computes the fluxes of the row's faces into per-band scratch
 rows and updates the row's nodes from them, so the fluxes never leave the
 cache (the CFL step of a first stage needs a speeds-only sweep before).
 
-How the kernels are written for speed (see ``benchmarks/README.md``); the
+How the kernels are written for speed (measured with ``benchmarks/throughput.py``); the
 results are bitwise those of plain scalar loops:
 
 * **Node indices are unsigned** (``np.uintp``). Numba wraps negative signed
