@@ -323,7 +323,7 @@ class ShallowGranularFlow(Component):
         self._outflow = 0.0
         self._last_step = 0.0
         self._steps = 0
-        self._geometry_key = None
+        self._geometry_key = None  # (bc_set_code, elevation) the geometry was built for
         self._solver = None
         self._written = None
         self._peaks = HazardPeaks(
@@ -476,8 +476,12 @@ class ShallowGranularFlow(Component):
         """(Re)build geometry if the DEM or the statuses changed; load the state."""
         grid = self._grid
         z = grid.at_node["topographic__elevation"]
-        key = (grid.bc_set_code, z.tobytes())
-        if key != self._geometry_key:
+        seen = self._geometry_key
+        if (
+            seen is None
+            or seen[0] != grid.bc_set_code
+            or not np.array_equal(seen[1], z, equal_nan=True)
+        ):
             kind = self._node_kind()
             terrain = self._build_terrain(kind)
             if self._solver is None:
@@ -495,7 +499,7 @@ class ShallowGranularFlow(Component):
                 )
             else:
                 self._solver.set_geometry(kind, terrain)
-            self._geometry_key = key
+            self._geometry_key = (grid.bc_set_code, z.copy())
             self._written = None
         self._load_state()
 

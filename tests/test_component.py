@@ -179,3 +179,20 @@ def test_hazard_maps():
     assert np.all(np.isnan(arrival[~reached]))
     far = grid.core_nodes[grid.x_of_node[grid.core_nodes] > 20.0]
     assert np.all(arrival[far][np.isfinite(arrival[far])] > 0.0)
+
+
+def test_changes_of_the_dem_and_of_boundaries_are_picked_up():
+    grid = make_grid((8, 12))
+    grid.at_node["granular_flow__depth"][grid.core_nodes] = 0.5
+    flow = ShallowGranularFlow(grid, rheology="hydraulic", basal_friction_angle=20.0)
+    flow.run_one_step(1.0)
+    assert np.all(grid.at_node["granular_flow__x_velocity"] == 0.0)  # flat: at rest
+    z = grid.at_node["topographic__elevation"]
+    z[:] = -np.tan(np.radians(40.0)) * grid.x_of_node  # tilt beyond the friction angle
+    flow.run_one_step(1.0)
+    assert grid.at_node["granular_flow__x_velocity"].max() > 1.0
+    assert flow.volume_outflow > 0.0  # the right edge is open
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    lost = flow.volume_outflow
+    flow.run_one_step(1.0)
+    assert flow.volume_outflow == lost
