@@ -15,16 +15,17 @@ friction). For each thread count the script
    ``run_one_step``, not timed;
 2. times ``run_one_step(steps * calc_time_step())`` (about ``steps``
    internal SSP-RK2 steps; the exact number is read from
-   :attr:`ShallowGranularFlow.substeps`), median of ``repeats``;
-3. times a minimal *baseline* on the same grid and threads: one pass of a
-   first-order Rusanov shallow-water update written below, the cheapest
-   kernel that still reads every node's neighbours and writes a new state.
+   :attr:`ShallowGranularFlow.substeps`);
+3. right after, times ``steps`` passes of a minimal *baseline* on the same
+   grid and threads: a first-order Rusanov shallow-water update written
+   below, one pass per step, the cheapest kernel that still reads every
+   node's neighbours and writes a new state;
 
-A cell-update is one node advanced by one full step, so the rate is
-``n_nodes * steps / wall time``. The machine this runs on is usually shared,
-so absolute rates drift from run to run; the ratio to the in-process
-baseline (measured right after, with the same threads) is the steadier
-figure.
+and repeats 2-3 ``repeats`` times, reporting medians. A cell-update is one
+node advanced by one full step, so a rate is ``n_nodes * steps / wall
+time`` (compile time excluded). The machine this runs on is usually
+shared, so absolute rates drift from run to run; the ratio of each repeat's
+step rate to the baseline measured next to it is the steadier figure.
 """
 
 import argparse
@@ -62,22 +63,6 @@ def build_case(size):
         reference_slope=None,
     )
     return grid, flow
-
-
-def time_component(flow, n_nodes, steps, repeats):
-    """Median cell-updates/s of the component, and the steps per repeat."""
-    rates = []
-    counts = []
-    for _ in range(repeats):
-        dt = flow.calc_time_step()  # one flux pass; outside the timed region
-        before = flow.substeps
-        start = time.perf_counter()
-        flow.run_one_step(steps * dt)
-        wall = time.perf_counter() - start
-        taken = flow.substeps - before
-        rates.append(n_nodes * taken / wall)
-        counts.append(taken)
-    return statistics.median(rates), counts
 
 
 # -- baseline ---------------------------------------------------------------
@@ -123,24 +108,48 @@ def baseline_step(n_cols, dt, h, qx, qy, h_new, qx_new, qy_new):
             qy_new[i] = qy[i] - dt * (e_t - w_t + n_n - s_n)
 
 
-def time_baseline(grid, steps, repeats):
-    """Median cell-updates/s of ``baseline_step`` on the benchmark's state."""
-    n_cols = grid.shape[1]
-    h = grid.at_node["granular_flow__depth"].copy()
-    qx = h * grid.at_node["granular_flow__x_velocity"]
-    qy = h * grid.at_node["granular_flow__y_velocity"]
-    new = (h.copy(), qx.copy(), qy.copy())
-    dt = 0.1 / (math.sqrt(GRAVITY * h.max()) + 1.0)
-    baseline_step(n_cols, dt, h, qx, qy, *new)  # compile
-    rates = []
-    for _ in range(repeats):
+class Baseline:
+    """The baseline state (a copy of the benchmark's) and its timed passes."""
+
+    def __init__(self, grid):
+        self.n_cols = grid.shape[1]
+        h = grid.at_node["granular_flow__depth"].copy()
+        qx = h * grid.at_node["granular_flow__x_velocity"]
+        qy = h * grid.at_node["granular_flow__y_velocity"]
+        self.state = (h, qx, qy)
+        self.other = (h.copy(), qx.copy(), qy.copy())
+        self.dt = 0.1 / (math.sqrt(GRAVITY * h.max()) + 1.0)
+        baseline_step(self.n_cols, self.dt, *self.state, *self.other)  # compile
+
+    def rate(self, steps):
+        """Cell-updates/s of ``steps`` passes."""
         start = time.perf_counter()
         for _ in range(steps):
-            baseline_step(n_cols, dt, h, qx, qy, *new)
-            h, qx, qy, new = (*new, (h, qx, qy))
+            baseline_step(self.n_cols, self.dt, *self.state, *self.other)
+            self.state, self.other = self.other, self.state
+        return self.state[0].size * steps / (time.perf_counter() - start)
+
+
+def measure(flow, baseline, n_nodes, steps, repeats):
+    """Medians of the step rate, the baseline rate and their ratio.
+
+    Each repeat times the component, then the baseline, so that a ratio
+    compares two rates measured a moment apart.
+    """
+    rates, bases, ratios, counts = [], [], [], []
+    for _ in range(repeats):
+        dt = flow.calc_time_step()  # the CFL step of the current state, not timed
+        before = flow.substeps
+        start = time.perf_counter()
+        flow.run_one_step(steps * dt)
         wall = time.perf_counter() - start
-        rates.append(h.size * steps / wall)
-    return statistics.median(rates)
+        taken = flow.substeps - before
+        rates.append(n_nodes * taken / wall)
+        bases.append(baseline.rate(steps))
+        ratios.append(rates[-1] / bases[-1])
+        counts.append(taken)
+    median = statistics.median
+    return median(rates), median(bases), median(ratios), counts
 
 
 def main(argv=None):
@@ -166,22 +175,23 @@ def main(argv=None):
         start = time.perf_counter()
         flow.run_one_step(0.1 * flow.calc_time_step())  # compile, or load the cache
         warmup = time.perf_counter() - start
-        rate, counts = time_component(flow, n_nodes, args.steps, args.repeats)
-        base = time_baseline(grid, args.steps, args.repeats)
-        rows.append((n_threads, rate, base, counts, warmup))
+        baseline = Baseline(grid)
+        rows.append(
+            (n_threads, *measure(flow, baseline, n_nodes, args.steps, args.repeats), warmup)
+        )
 
     print()
     print(
         f"{'threads':>7}  {'2nd-order step':>16}  {'1st-order baseline':>18}  "
         f"{'ratio':>6}  {'steps/repeat':>12}  {'warm-up s':>9}"
     )
-    for n_threads, rate, base, counts, warmup in rows:
+    for n_threads, rate, base, ratio, counts, warmup in rows:
         print(
             f"{n_threads:>7}  {rate / 1e6:>11.2f} M/s  {base / 1e6:>13.2f} M/s  "
-            f"{rate / base:>6.3f}  {','.join(map(str, counts)):>12}  {warmup:>9.2f}"
+            f"{ratio:>6.3f}  {','.join(map(str, counts)):>12}  {warmup:>9.2f}"
         )
     print(
-        "(cell-updates per second, median of repeats; ratio = step / baseline; "
+        "(cell-updates per second, medians of the repeats; ratio = step / baseline; "
         f"numba threading layer {nb.threading_layer()})"
     )
 

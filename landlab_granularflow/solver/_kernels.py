@@ -172,8 +172,7 @@ def _face_flux(
     is ``1/2 g_f H^2`` (times the face K in the conservative form); with
     hydrostatic reconstruction each side sees its own unclipped pressure
     (Audusse et al. 2004). A wall is a mirror ghost, an open boundary a ghost
-    that copies the inner state and lets the normal velocity point outwards
-    only.
+    that copies the inner state while the flow leaves and reflects otherwise.
     """
     # One function on purpose: split into helpers that return long tuples,
     # it kept LLVM from vectorising the sweep (measured). Callers that want
@@ -183,8 +182,11 @@ def _face_flux(
     # vectorise): the side that is not evolved takes the other side's state.
     ghost_low = k_low != ACTIVE
     ghost_high = k_high != ACTIVE
-    mirror_l = -u_r if k_low == WALL else min(u_r, 0.0)
-    mirror_r = -u_l if k_high == WALL else max(u_l, 0.0)
+    # An open boundary copies the inner state while the flow leaves through
+    # it and reflects like a wall while the flow points inwards, so that it
+    # never imports material.
+    mirror_l = -u_r if (k_low == WALL) | (u_r > 0.0) else u_r
+    mirror_r = -u_l if (k_high == WALL) | (u_l < 0.0) else u_l
     h_l, h_r = (h_r if ghost_low else h_l), (h_l if ghost_high else h_r)
     u_l, u_r = (mirror_l if ghost_low else u_l), (mirror_r if ghost_high else u_r)
     t_l, t_r = (t_r if ghost_low else t_l), (t_l if ghost_high else t_r)

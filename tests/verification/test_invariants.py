@@ -118,3 +118,22 @@ def test_lake_without_reconstruction_is_not_at_rest():
         grid.at_node["granular_flow__x_velocity"], grid.at_node["granular_flow__y_velocity"]
     )
     assert speed.max() > 1e-4
+
+
+def test_open_boundaries_never_import_material():
+    """A mass sliding away from an open edge: the outflow never goes negative."""
+    from tests.helpers import channel
+
+    grid = channel(0.0, 20.0, 0.1)
+    set_core(grid, lambda x, y: np.where(x < 5.0, 0.5, 0.0))
+    flow = ShallowGranularFlow(
+        grid, rheology="hydraulic", basal_friction_angle=10.0, reference_slope=30.0
+    )
+    volume = flow.total_volume
+    outflow = [0.0]
+    for _ in range(8):
+        flow.run_one_step(0.5)
+        outflow.append(flow.volume_outflow)
+    assert np.all(np.diff(outflow) >= 0.0)
+    assert outflow[-1] > 0.1 * volume  # it leaves through the far edge
+    assert flow.total_volume + flow.volume_outflow == pytest.approx(volume, rel=1e-12)
