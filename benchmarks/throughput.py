@@ -44,7 +44,7 @@ from landlab_granularflow import ShallowGranularFlow
 GRAVITY = 9.81
 
 
-def build_case(size):
+def build_case(size, dtype="float64"):
     """The benchmark grid and component, ready to run."""
     grid = RasterModelGrid((size, size), xy_spacing=1.0)
     x, y = grid.x_of_node, grid.y_of_node
@@ -61,6 +61,7 @@ def build_case(size):
         rheology="savage_hutter",
         basal_friction_angle=20.0,
         reference_slope=None,
+        dtype=dtype,
     )
     return grid, flow
 
@@ -158,6 +159,8 @@ def main(argv=None):
     parser.add_argument("--steps", type=int, default=10, help="full steps per repeat")
     parser.add_argument("--repeats", type=int, default=3, help="repeats (median)")
     parser.add_argument("--threads", default="1,2", help="numba thread counts, comma separated")
+    parser.add_argument("--dtype", default="float64", choices=["float64", "float32"],
+                        help="storage precision of the solver")
     args = parser.parse_args(argv)
     threads = [int(t) for t in args.threads.split(",")]
     if max(threads) > nb.config.NUMBA_NUM_THREADS:
@@ -166,12 +169,12 @@ def main(argv=None):
     n_nodes = args.size * args.size
     print(
         f"grid {args.size} x {args.size} ({n_nodes:,} nodes), {args.steps} steps x "
-        f"{args.repeats} repeats, nproc {os.cpu_count()}, numba {nb.__version__}"
+        f"{args.repeats} repeats, {args.dtype}, nproc {os.cpu_count()}, numba {nb.__version__}"
     )
     rows = []
     for n_threads in threads:
         nb.set_num_threads(n_threads)
-        grid, flow = build_case(args.size)
+        grid, flow = build_case(args.size, args.dtype)
         start = time.perf_counter()
         flow.run_one_step(0.1 * flow.calc_time_step())  # compile, or load the cache
         warmup = time.perf_counter() - start

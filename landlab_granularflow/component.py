@@ -15,6 +15,9 @@ from landlab import RasterModelGrid
 
 from . import rheology as _rheology
 from . import terrain as _terrain
+from .exchange import count_differences
+from .exchange import count_state_differences
+from .exchange import write_state
 from .rheology._validate import angle_in_degrees
 from .rheology._validate import positive
 from .solver import ACTIVE
@@ -22,6 +25,7 @@ from .solver import OPEN
 from .solver import WALL
 from .solver import FiniteVolumeSolver
 from .solver import HazardPeaks
+from .solver.region import every_node
 
 #: Default film thickness as a fraction of the thickest release (dem_metric 3.2).
 FILM_FRACTION = 5e-4
@@ -231,6 +235,8 @@ class ShallowGranularFlow(Component):
         hydrostatic_reconstruction=False,
         film_thickness=None,
         arrival_depth=0.01,
+        active_region=True,
+        dtype="float64",
     ):
         """
         Parameters
@@ -274,6 +280,16 @@ class ShallowGranularFlow(Component):
             5e-4 times the thickest release, fixed at the first step.
         arrival_depth : float, optional
             Depth that defines the arrival time, m.
+        active_region : bool, optional
+            Advance only the tiles of the grid near material (default), so
+            that the cost of a step grows with the flowing area rather than
+            the DEM; False sweeps the whole grid every step. The results
+            are the same.
+        dtype : {"float64", "float32"}, optional
+            Storage precision of the solver's state (the fields stay
+            float64, the arithmetic double precision): ``"float32"`` halves
+            the memory of a run and its memory traffic, at the cost of
+            rounding the state to about 7 significant digits every step.
         """
         super().__init__(grid)
         if not isinstance(grid, RasterModelGrid):
@@ -302,6 +318,13 @@ class ShallowGranularFlow(Component):
             )
         self._reference_slope = reference_slope
         self._well_balanced = bool(hydrostatic_reconstruction)
+        self._active_region = bool(active_region)
+        try:
+            self._dtype = np.dtype(dtype)
+        except TypeError:
+            self._dtype = None
+        if self._dtype not in (np.float64, np.float32):
+            raise ValueError(f"dtype must be 'float64' or 'float32' (got {dtype!r})")
 
         parameters = {
             "basal_friction_angle": basal_friction_angle,
@@ -325,7 +348,10 @@ class ShallowGranularFlow(Component):
         self._steps = 0
         self._geometry_key = None  # (bc_set_code, elevation) the geometry was built for
         self._solver = None
-        self._written = None
+        # The fields hold what the solver last wrote; with _store_everything,
+        # the next store writes every node (the state was loaded from them).
+        self._synced = False
+        self._store_everything = True
         self._peaks = HazardPeaks(
             *(
                 grid.at_node[f"granular_flow__{name}"]
@@ -401,6 +427,7 @@ class ShallowGranularFlow(Component):
             "pressure_form": self._pressure_form,
             "centripetal_friction": self._centripetal,
             "hydrostatic_reconstruction": self._well_balanced,
+            "dtype": str(self._dtype),
             "film_thickness": self._film,
             "arrival_depth": self._arrival_depth,
         }
@@ -477,11 +504,7 @@ class ShallowGranularFlow(Component):
         grid = self._grid
         z = grid.at_node["topographic__elevation"]
         seen = self._geometry_key
-        if (
-            seen is None
-            or seen[0] != grid.bc_set_code
-            or not np.array_equal(seen[1], z, equal_nan=True)
-        ):
+        if seen is None or seen[0] != grid.bc_set_code or count_differences(seen[1], z):
             kind = self._node_kind()
             terrain = self._build_terrain(kind)
             if self._solver is None:
@@ -496,11 +519,13 @@ class ShallowGranularFlow(Component):
                     pressure_form=self._pressure_form,
                     hydrostatic_reconstruction=self._well_balanced,
                     centripetal_friction=self._centripetal,
+                    active_region=self._active_region,
+                    dtype=self._dtype,
                 )
             else:
                 self._solver.set_geometry(kind, terrain)
             self._geometry_key = (grid.bc_set_code, z.copy())
-            self._written = None
+            self._synced = False
         self._load_state()
 
     def _load_state(self):
@@ -511,12 +536,10 @@ class ShallowGranularFlow(Component):
         fields are read again only when a driver has changed them.
         """
         grid = self._grid
-        fields = [
-            grid.at_node[name]
-            for name in STATE_FIELDS
-        ]
-        if self._written is not None and all(
-            np.array_equal(f, w) for f, w in zip(fields, self._written, strict=True)
+        fields = [grid.at_node[name] for name in STATE_FIELDS]
+        solver = self._solver
+        if self._synced and not count_state_differences(
+            *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v
         ):
             return
         depth = fields[0]
@@ -540,17 +563,15 @@ class ShallowGranularFlow(Component):
             self._film = FILM_FRACTION * float(depth.max())
             self._solver.film_thickness = self._film
         self._solver.set_state(depth / self._solver.terrain.cosine, fields[1], fields[2])
+        self._store_everything = True
 
     def _store_state(self):
-        grid = self._grid
-        np.multiply(
-            self._solver.thickness,
-            self._solver.terrain.cosine,
-            out=grid.at_node["granular_flow__depth"],
-        )
-        grid.at_node["granular_flow__x_velocity"][:] = self._solver.u
-        grid.at_node["granular_flow__y_velocity"][:] = self._solver.v
-        self._written = [
-            grid.at_node[name].copy()
-            for name in STATE_FIELDS
-        ]
+        """Write the state into the fields where the solver may have changed it."""
+        solver = self._solver
+        fields = [self._grid.at_node[name] for name in STATE_FIELDS]
+        touched = solver.take_touched()
+        if self._store_everything:
+            touched = every_node(solver.thickness.size)
+        write_state(touched, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v)
+        self._store_everything = False
+        self._synced = True

@@ -15,6 +15,7 @@ A law is a small object with validated parameters and one method,
 import numba as nb
 import numpy as np
 
+from ..solver.region import segment_bounds
 from ._selectable import Selectable
 from ._validate import angle_in_degrees
 
@@ -27,8 +28,11 @@ class BasalFriction(Selectable):
 
     registry = {}
 
-    def friction_factor(self, speed, normal_load, thickness, dt, factor):
+    def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         """Fill ``factor`` with the momentum scaling of the implicit friction step.
+
+        Only the nodes of ``segments`` are needed (the other entries are
+        never read).
 
         Parameters
         ----------
@@ -43,6 +47,10 @@ class BasalFriction(Selectable):
             Step, s.
         factor : ndarray of float, shape (n_nodes,)
             Output factor in [0, 1]; 0 where the speed is 0.
+        segments : ndarray of int, shape (n_segments, 2)
+            ``(start, stop)`` ranges of the nodes to fill (the solver's
+            active region; :func:`~landlab_granularflow.solver.region.every_node`
+            covers a whole array).
         """
         raise NotImplementedError
 
@@ -66,9 +74,11 @@ class Coulomb(BasalFriction, name="coulomb"):
     ``tan(delta) = 0.5`` loses 0.4905 m/s in 0.1 s; one at 0.1 m/s stops:
 
     >>> import numpy as np
+    >>> from landlab_granularflow.solver.region import every_node
     >>> law = Coulomb(basal_friction_angle=np.degrees(np.arctan(0.5)))
     >>> factor = np.empty(2)
-    >>> law.friction_factor(np.array([1.0, 0.1]), np.full(2, 9.81), None, 0.1, factor)
+    >>> law.friction_factor(np.array([1.0, 0.1]), np.full(2, 9.81), None, 0.1, factor,
+    ...                     every_node(2))
     >>> factor
     array([0.5095, 0.    ])
     """
@@ -82,12 +92,12 @@ class Coulomb(BasalFriction, name="coulomb"):
         """``mu = tan(delta)`` (scalar, or one value per node)."""
         return float(self._mu[0]) if self._mu.size == 1 else self._mu
 
-    def friction_factor(self, speed, normal_load, thickness, dt, factor):
+    def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         if self._mu.size not in (1, speed.size):
             raise ValueError(
                 f"basal friction map has {self._mu.size} values for {speed.size} nodes"
             )
-        _coulomb_kernel(speed, normal_load, self._mu, dt, factor)
+        _coulomb_kernel(speed, normal_load, self._mu, dt, factor, segments)
 
     def parameters(self):
         angle = self._angle
@@ -95,12 +105,14 @@ class Coulomb(BasalFriction, name="coulomb"):
 
 
 @nb.njit(parallel=True, cache=True, nogil=True)
-def _coulomb_kernel(speed, normal_load, mu, dt, factor):
+def _coulomb_kernel(speed, normal_load, mu, dt, factor, segments):
     uniform = mu.size == 1
-    for i in nb.prange(speed.size):
-        s = speed[i]
-        if s > 0.0:
-            m = mu[0] if uniform else mu[i]
-            factor[i] = max(0.0, 1.0 - dt * m * normal_load[i] / s)
-        else:
-            factor[i] = 0.0
+    for k in nb.prange(segments.shape[0]):
+        start, stop = segment_bounds(segments, k)
+        for i in range(start, stop):
+            s = speed[i]
+            if s > 0.0:
+                m = mu[0] if uniform else mu[i]
+                factor[i] = max(0.0, 1.0 - dt * m * normal_load[i] / s)
+            else:
+                factor[i] = 0.0

@@ -14,6 +14,8 @@ import math
 import numba as nb
 import numpy as np
 
+from ..solver.region import fill_segments
+from ..solver.region import segment_bounds
 from ._selectable import Selectable
 from ._validate import angle_in_degrees
 from ._validate import positive
@@ -34,8 +36,11 @@ class EarthPressure(Selectable):
     needs_velocity_gradients = False
     registry = {}
 
-    def coefficients(self, gradients, kx, ky):
+    def coefficients(self, gradients, kx, ky, segments):
         """Fill ``kx`` and ``ky`` (arrays of shape ``(n_nodes,)``).
+
+        Only the nodes of ``segments`` are needed; the other entries must
+        stay finite (they are read, and multiplied by zero thickness).
 
         Parameters
         ----------
@@ -43,6 +48,10 @@ class EarthPressure(Selectable):
             ``du/dx, du/dy, dv/dx, dv/dy`` at nodes, 1/s (zero at dry nodes).
         kx, ky : ndarray of float, shape (n_nodes,)
             Output earth-pressure coefficients.
+        segments : ndarray of int, shape (n_segments, 2)
+            ``(start, stop)`` ranges of the nodes to fill (the solver's
+            active region; :func:`~landlab_granularflow.solver.region.every_node`
+            covers a whole array).
         """
         raise NotImplementedError
 
@@ -57,15 +66,16 @@ class Hydraulic(EarthPressure, name="hydraulic"):
     Examples
     --------
     >>> import numpy as np
+    >>> from landlab_granularflow.solver.region import every_node
     >>> kx, ky = np.zeros(3), np.zeros(3)
-    >>> Hydraulic().coefficients(None, kx, ky)
+    >>> Hydraulic().coefficients(None, kx, ky, every_node(3))
     >>> kx, ky
     (array([1., 1., 1.]), array([1., 1., 1.]))
     """
 
-    def coefficients(self, gradients, kx, ky):
-        kx.fill(1.0)
-        ky.fill(1.0)
+    def coefficients(self, gradients, kx, ky, segments):
+        fill_segments(kx, 1.0, segments)
+        fill_segments(ky, 1.0, segments)
 
 
 def savage_hutter_coefficients(internal_friction_angle, basal_friction_angle):
@@ -149,11 +159,12 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     Examples
     --------
     >>> import numpy as np
+    >>> from landlab_granularflow.solver.region import every_node
     >>> sh = SavageHutter(internal_friction_angle=35.0, basal_friction_angle=25.0)
     >>> gradients = np.zeros((4, 2))
     >>> gradients[0] = [1.0, -1.0]   # du/dx: extension, compression
     >>> kx, ky = np.empty(2), np.empty(2)
-    >>> sh.coefficients(gradients, kx, ky)
+    >>> sh.coefficients(gradients, kx, ky, every_node(2))
     >>> np.round(kx, 4)
     array([0.7052, 3.2559])
     >>> SavageHutter(internal_friction_angle=20.0, basal_friction_angle=25.0)
@@ -221,7 +232,7 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
         """``K_x`` in compression (scalar or array)."""
         return _scalar_if_single(self._table[1])
 
-    def coefficients(self, gradients, kx, ky):
+    def coefficients(self, gradients, kx, ky, segments):
         _savage_hutter_kernel(
             gradients,
             self._table,
@@ -230,6 +241,7 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
             self._SWITCHES[self._switch],
             kx,
             ky,
+            segments,
         )
 
     def parameters(self):
@@ -258,31 +270,44 @@ def _blend(t, rest, active, passive):
 def _switch(scaled_rate):
     """``tanh`` of the scaled strain rate.
 
-    Zero rates (dry cells, most of a DEM) skip the call, which dominates the
-    kernel; ``tanh(0) = 0``, and ``-0.0`` gives the same K as ``+0.0``.
+    The call dominates the kernel, so the rates where its value is known
+    skip it: zero (dry cells; ``-0.0`` gives the same K as ``+0.0``) and
+    ``|x| > 20``, where ``tanh(x)`` is exactly ``+-1`` in double precision
+    (it rounds to 1 from ``x = 19.1``), so the results are the same to the
+    bit.
     """
-    return math.tanh(scaled_rate) if scaled_rate != 0.0 else 0.0
+    if scaled_rate == 0.0:
+        return 0.0
+    if abs(scaled_rate) > 20.0:
+        return math.copysign(1.0, scaled_rate)
+    return math.tanh(scaled_rate)
 
 
 @nb.njit(parallel=True, cache=True, nogil=True)
-def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky):
-    n = kx.size
+def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky, segments):
     stride = 0 if table.shape[1] == 1 else 1  # one parameter set, or one per node
-    for i in nb.prange(n):
-        j = i * stride
-        if componentwise:
-            tx = _switch(gradients[0, i] / rate)
-            k_x = _blend(tx, rest[j], table[0, j], table[1, j])
-            # The K_y branches follow the K_x actually chosen (AvaFrame's four
-            # combinations), interpolated in the same way as K_x.
-            wx = 0.5 * (1.0 - tx)
-            ky_act = (1.0 - wx) * table[2, j] + wx * table[4, j]
-            ky_pas = (1.0 - wx) * table[3, j] + wx * table[5, j]
-            ty = _switch(gradients[3, i] / rate)
-            kx[i] = k_x
-            ky[i] = _blend(ty, 0.5 * (ky_act + ky_pas), ky_act, ky_pas)
-        else:
-            t = _switch((gradients[0, i] + gradients[3, i]) / rate)
-            k = _blend(t, rest[j], table[0, j], table[1, j])
-            kx[i] = k
-            ky[i] = k
+    for k in nb.prange(segments.shape[0]):
+        start, stop = segment_bounds(segments, k)
+        for i in range(start, stop):
+            _savage_hutter_node(gradients, table, rest, rate, componentwise, kx, ky, i, i * stride)
+
+
+@nb.njit(inline="always", cache=True)
+def _savage_hutter_node(gradients, table, rest, rate, componentwise, kx, ky, i, j):
+    """K at node ``i`` from the parameter set ``j``."""
+    if componentwise:
+        tx = _switch(gradients[0, i] / rate)
+        k_x = _blend(tx, rest[j], table[0, j], table[1, j])
+        # The K_y branches follow the K_x actually chosen (AvaFrame's four
+        # combinations), interpolated in the same way as K_x.
+        wx = 0.5 * (1.0 - tx)
+        ky_act = (1.0 - wx) * table[2, j] + wx * table[4, j]
+        ky_pas = (1.0 - wx) * table[3, j] + wx * table[5, j]
+        ty = _switch(gradients[3, i] / rate)
+        kx[i] = k_x
+        ky[i] = _blend(ty, 0.5 * (ky_act + ky_pas), ky_act, ky_pas)
+    else:
+        t = _switch((gradients[0, i] + gradients[3, i]) / rate)
+        k = _blend(t, rest[j], table[0, j], table[1, j])
+        kx[i] = k
+        ky[i] = k

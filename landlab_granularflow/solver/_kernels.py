@@ -50,6 +50,8 @@ import math
 import numba as nb
 import numpy as np
 
+from .region import segment_bounds
+
 #: Node kinds: evolved cells, open (outflow) boundary nodes, walls.
 ACTIVE, OPEN, WALL = 0, 1, 2
 
@@ -243,20 +245,27 @@ def scratch_shapes(n_rows, n_cols):
     return (n_bands, 12, n_cols), (n_bands, 15, n_cols), (n_bands, n_cols)
 
 
+def band_count(n_rows):
+    """Number of bands of :data:`BAND_ROWS` rows (the last may be shorter)."""
+    return -(-n_rows // BAND_ROWS)
+
+
 @nb.njit(inline="always", **_JIT)
 def _store_row_slopes(
-    slopes, band, slot, row, n_rows, nc, stride, thickness, normal, tangent, bed, kind, wb
+    slopes, band, slot, row, n_rows, nc, stride, thickness, normal, tangent, bed, kind, wb,
+    lo, hi,
 ):  # fmt: skip
-    """Slopes along ``stride`` of the interior nodes of ``row`` into a slot.
+    """Slopes along ``stride`` of the nodes ``lo <= col < hi`` of ``row`` into a slot.
 
-    Perimeter rows and columns are never evolved, so their slopes are never
-    used and not computed (which keeps every neighbour index in range). The
-    slopes of nodes that are not evolved are computed but never used.
+    ``lo >= 1`` and ``hi <= n_cols - 1``: perimeter rows and columns are
+    never evolved, so their slopes are never used and not computed (which
+    keeps every neighbour index in range). The slopes of nodes that are not
+    evolved are computed but never used.
     """
     if row < 1 or row > n_rows - 2:
         return
     start = np.uintp(row) * nc
-    for col in range(_ONE, nc - _ONE):
+    for col in range(lo, hi):
         d_h, d_n, d_t, d_b = _slopes(
             start + col, stride, thickness, normal, tangent, bed, kind, wb
         )
@@ -290,17 +299,17 @@ def _face_values(
 
 @nb.njit(inline="always", **_JIT)
 def _store_row_speeds(
-    speeds, band, slopes, low_slot, high_slot, shift, start, count, stride,
+    speeds, band, slopes, low_slot, high_slot, shift, start, lo, hi, stride,
     thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb,
 ):  # fmt: skip
-    """Wave speeds of ``count`` faces along ``stride`` into ``speeds[band]``.
+    """Wave speeds of the faces ``lo <= col < hi`` along ``stride`` into ``speeds[band]``.
 
     Face ``col`` lies between nodes ``start + col`` and ``start + col +
     stride``; the slopes of the low node are in ``low_slot`` at ``col``,
     those of the high node in ``high_slot`` at ``col + shift`` (the same row
     of slopes, one column on, for x-faces; the next row's for y-faces).
     """
-    for col in range(count):
+    for col in range(lo, hi):
         low = start + col
         high = low + stride
         h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
@@ -316,14 +325,14 @@ def _store_row_speeds(
 
 @nb.njit(inline="always", **_JIT)
 def _store_row_fluxes(
-    fluxes, band, slot, slopes, low_slot, high_slot, shift, start, count, stride,
+    fluxes, band, slot, slopes, low_slot, high_slot, shift, start, lo, hi, stride,
     thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb, conservative,
 ):  # fmt: skip
-    """Fluxes of ``count`` faces along ``stride`` into a flux slot.
+    """Fluxes of the faces ``lo <= col < hi`` along ``stride`` into a flux slot.
 
     The faces and slopes are as for :func:`_store_row_speeds`.
     """
-    for col in range(count):
+    for col in range(lo, hi):
         low = start + col
         high = low + stride
         h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
@@ -343,10 +352,10 @@ def _store_row_fluxes(
 
 
 @nb.njit(inline="always", **_JIT)
-def _row_max(speeds, band, count):
-    """Largest of the first ``count`` wave speeds of a row (0 if none)."""
+def _row_max(speeds, band, lo, hi):
+    """Largest of the wave speeds ``lo <= col < hi`` of a row (0 if none)."""
     largest = 0.0
-    for col in range(count):
+    for col in range(lo, hi):
         largest = max(largest, speeds[band, col])
     return largest
 
@@ -379,9 +388,9 @@ def _face_weight(node, other, static, thickness, film, kind, lock):
 def _update_row(
     band, row, nc, dx, dy, dt, thickness, qx, qy, u, v, kx, ky, kind, terrain, slopes,
     y_slot, fluxes, south_slot, north_slot, static, lock, film, centripetal, seed_form,
-    wb, predicted,
+    wb, predicted, lo, hi,
 ):  # fmt: skip
-    """Predict the interior nodes of ``row`` after ``dt`` without basal friction.
+    """Predict the nodes ``lo <= col < hi`` of ``row`` after ``dt`` without basal friction.
 
     The form B update: ``terrain`` has shape ``(N_TERRAIN_ROWS, n_nodes)``,
     rows as named by the module constants (see
@@ -394,12 +403,12 @@ def _update_row(
     the predicted thickness and momentum, the predicted 3-D speed
     ``|U| = sqrt(u.G u)``, the basal normal load per unit thickness
     ``c (g + f_c kappa)_+`` and the predicted bed-normal thickness ``c H`` of
-    evolved cells, and zeros at the other interior nodes. Every node is
-    computed, so that the loop vectorises (skipping the nodes that are not
-    evolved would be a branch around the body).
+    evolved cells, and zeros at the other nodes. Every node is computed, so
+    that the loop vectorises (skipping the nodes that are not evolved would
+    be a branch around the body).
     """
     start = np.uintp(row) * nc
-    for col in range(_ONE, nc - _ONE):
+    for col in range(lo, hi):
         i = start + col
         west = col - _ONE
         w_e = _face_weight(i, i + _ONE, static, thickness, film, kind, lock)
@@ -486,20 +495,23 @@ def _update_row(
 
 @nb.njit(inline="always", **_JIT)
 def _row_outflow(
-    band, row, nc, dx, dy, kind, fluxes, south_slot, north_slot, boundary_nodes, boundary_start
+    band, row, nc, dx, dy, kind, fluxes, south_slot, north_slot, boundary_nodes, boundary_start,
+    lo, hi,
 ):  # fmt: skip
-    """Volume flux (m^3/s) out of the cells of ``row`` to open boundary nodes.
+    """Volume flux (m^3/s) out of the cells ``lo <= col < hi`` of ``row`` to open nodes.
 
     ``boundary_nodes[boundary_start[row]:boundary_start[row + 1]]`` are the
     evolved cells of the row next to an open node. The static-face lock
     never closes a face to an open node, so the raw mass fluxes are the ones
-    the cells lose.
+    the cells lose. Cells outside the span are dry and lose nothing.
     """
     start = np.uintp(row) * nc
     outflow = 0.0
     for k in range(boundary_start[row], boundary_start[row + 1]):
         i = np.uintp(boundary_nodes[k])
         col = i - start
+        if col < lo or col >= hi:
+            continue
         leaving = 0.0
         if kind[i + _ONE] == OPEN:
             leaving += fluxes[band, _X_FLUXES, col] * dy
@@ -543,103 +555,125 @@ def sweep(
     conservative,
     boundary_nodes,
     boundary_start,
+    bands,
+    spans,
     slopes,
     fluxes,
     speeds,
-    row_speed,
-    row_outflow,
+    band_speed,
+    band_outflow,
     predicted,
 ):
     """Face fluxes and, with ``update``, the node update of a stage.
 
-    Without ``update`` only the wave speeds are wanted:
-    ``row_speed[row, 0]`` and ``row_speed[row, 1]`` receive the largest x
-    and y wave speeds of the faces in that row (for the CFL condition). With
-    ``update``, :func:`_update_row` predicts every row after ``dt`` into
-    ``predicted`` (shape ``(N_PREDICTED_ROWS, n_nodes)``), and
-    ``row_outflow[row]`` receives the volume flux (m^3/s) out of the row
-    through open boundaries.
+    The rows are split into bands of :data:`BAND_ROWS` rows; the sweep
+    visits the bands listed in ``bands``, each over its span of columns
+    ``spans[band, 0] <= col < spans[band, 1]`` (a tile of the active
+    region, see :mod:`.region`; the span lies within the interior
+    columns).
 
-    The rows are split into bands of :data:`BAND_ROWS` rows, swept upwards;
-    each row reconstructs its nodes once per axis (``slopes``), computes the
-    fluxes of its x-faces and of the y-faces above it (``fluxes``), and
-    updates its nodes from those and the y-fluxes below it, kept from the
-    row before. The fluxes never leave the cache. ``slopes``, ``fluxes``
-    and ``speeds`` are scratch of the shapes :func:`scratch_shapes` gives.
+    Without ``update`` only the wave speeds are wanted:
+    ``band_speed[band, 0]`` and ``band_speed[band, 1]`` receive the largest
+    x and y wave speeds of the faces of the band's nodes (for the CFL
+    condition). With ``update``, :func:`_update_row` predicts the tile's
+    nodes after ``dt`` into ``predicted`` (shape ``(N_PREDICTED_ROWS,
+    n_nodes)``), and ``band_outflow[band]`` receives the volume flux (m^3/s)
+    out of the tile through open boundaries. Entries of other bands are not
+    written.
+
+    A band is swept upwards; each row reconstructs its nodes once per axis
+    (``slopes``), computes the fluxes of its x-faces and of the y-faces
+    above it (``fluxes``), and updates its nodes from those and the y-fluxes
+    below it, kept from the row before. The fluxes never leave the cache.
+    ``slopes``, ``fluxes`` and ``speeds`` are scratch of the shapes
+    :func:`scratch_shapes` gives.
     """
     n_rows = thickness.size // n_cols
     nc = np.uintp(n_cols)
-    n_band = slopes.shape[0]
-    band_rows = -(-n_rows // n_band)
-    for band in nb.prange(n_band):
-        first = band * band_rows
-        last = min(first + band_rows, n_rows)
+    for k in nb.prange(bands.size):
+        band = bands[k]
+        lo = np.uintp(spans[band, 0])
+        hi = np.uintp(spans[band, 1])
+        # The x-faces of the span's nodes, and the nodes on both sides of
+        # them (without the perimeter columns, whose slopes are never used).
+        face_lo = lo - _ONE
+        slope_lo = max(face_lo, _ONE)
+        slope_hi = min(hi + _ONE, nc - _ONE)
+        first = band * BAND_ROWS
+        last = min(first + BAND_ROWS, n_rows)
+        fastest_x = 0.0
+        fastest_y = 0.0
+        outflow = 0.0
         y_here = _Y_SLOPES
         y_next = _OTHER_Y_SLOPES
         south = _Y_FLUXES
         north = _OTHER_Y_FLUXES
         _store_row_slopes(
-            slopes, band, y_here, first, n_rows, nc, nc, thickness, v, u, bed, kind, wb
-        )
+            slopes, band, y_here, first, n_rows, nc, nc, thickness, v, u, bed, kind, wb, lo, hi
+        )  # fmt: skip
         if update and first > 0:
             # The y-faces below the band, for the update of its first row.
             _store_row_slopes(
-                slopes, band, y_next, first - 1, n_rows, nc, nc, thickness, v, u, bed, kind, wb
+                slopes, band, y_next, first - 1, n_rows, nc, nc, thickness, v, u, bed, kind,
+                wb, lo, hi,
             )  # fmt: skip
             _store_row_fluxes(
                 fluxes, band, south, slopes, y_next, y_here, _ZERO,
-                np.uintp(first - 1) * nc, nc, nc, thickness, v, u, bed, ky, kind,
+                np.uintp(first - 1) * nc, lo, hi, nc, thickness, v, u, bed, ky, kind,
                 face_gravity_y, face_nu_y, wb, conservative,
             )  # fmt: skip
         for row in range(first, last):
             start = np.uintp(row) * nc
             has_north = row < n_rows - 1
             _store_row_slopes(
-                slopes, band, _X_SLOPES, row, n_rows, nc, _ONE, thickness, u, v, bed, kind, wb
+                slopes, band, _X_SLOPES, row, n_rows, nc, _ONE, thickness, u, v, bed, kind, wb,
+                slope_lo, slope_hi,
             )  # fmt: skip
             if has_north:
                 _store_row_slopes(
                     slopes, band, y_next, row + 1, n_rows, nc, nc, thickness, v, u, bed,
-                    kind, wb,
+                    kind, wb, lo, hi,
                 )  # fmt: skip
             if not update:
                 _store_row_speeds(
-                    speeds, band, slopes, _X_SLOPES, _X_SLOPES, _ONE, start, nc - _ONE, _ONE,
+                    speeds, band, slopes, _X_SLOPES, _X_SLOPES, _ONE, start, face_lo, hi, _ONE,
                     thickness, u, v, bed, kx, kind, face_gravity_x, face_nu_x, wb,
                 )  # fmt: skip
-                row_speed[row, 0] = _row_max(speeds, band, nc - _ONE)
-                row_speed[row, 1] = 0.0
+                fastest_x = max(fastest_x, _row_max(speeds, band, face_lo, hi))
                 if has_north:
                     _store_row_speeds(
-                        speeds, band, slopes, y_here, y_next, _ZERO, start, nc, nc,
+                        speeds, band, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
                         thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb,
                     )  # fmt: skip
-                    row_speed[row, 1] = _row_max(speeds, band, nc)
+                    fastest_y = max(fastest_y, _row_max(speeds, band, lo, hi))
             elif has_north:
                 # The y-faces above this row (below the next one), and for
                 # interior rows the x-faces and the node update.
                 _store_row_fluxes(
-                    fluxes, band, north, slopes, y_here, y_next, _ZERO, start, nc, nc,
+                    fluxes, band, north, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
                     thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb,
                     conservative,
                 )  # fmt: skip
                 if row > 0:
                     _store_row_fluxes(
                         fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
-                        nc - _ONE, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
+                        face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
                         face_nu_x, wb, conservative,
                     )  # fmt: skip
                     _update_row(
                         band, row, nc, dx, dy, dt, thickness, qx, qy, u, v, kx, ky, kind,
                         terrain, slopes, y_here, fluxes, south, north, static, lock, film,
-                        centripetal, seed_form, wb, predicted,
+                        centripetal, seed_form, wb, predicted, lo, hi,
                     )  # fmt: skip
-                    row_outflow[row] = _row_outflow(
+                    outflow += _row_outflow(
                         band, row, nc, dx, dy, kind, fluxes, south, north, boundary_nodes,
-                        boundary_start,
-                    )
+                        boundary_start, lo, hi,
+                    )  # fmt: skip
             y_here, y_next = y_next, y_here
             south, north = north, south
+        band_speed[band, 0] = fastest_x
+        band_speed[band, 1] = fastest_y
+        band_outflow[band] = outflow
 
 
 @nb.njit(inline="always", **_JIT)
@@ -665,19 +699,18 @@ def _at_rest(kind, h, qx, qy, film):
 
 
 @nb.njit(**_PAR)
-def desingularised_velocity(n_cols, thickness, qx, qy, film, kind, u, v):
-    """Desingularised velocities of every node (see :func:`_desingularised`).
+def desingularised_velocity(segments, thickness, qx, qy, film, kind, u, v):
+    """Desingularised velocities of the segments' nodes (see :func:`_desingularised`).
 
+    ``segments`` holds ``(start, stop)`` node ranges (see :mod:`.region`).
     ``qx`` and ``qy`` are reset to ``H u`` in place. Returns the number of
     wet evolved cells then at rest (see :func:`mark_static`).
     """
-    n_rows = thickness.size // n_cols
-    nc = np.uintp(n_cols)
     film4 = film**4
     resting = 0
-    for row in nb.prange(n_rows):
-        start = np.uintp(row) * nc
-        for i in range(start, start + nc):
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
             h = thickness[i]
             ui, vi, pxi, pyi = _desingularised(h, qx[i], qy[i], film4)
             u[i] = ui
@@ -713,19 +746,18 @@ def _wet(i, thickness, kind, film):
 
 
 @nb.njit(**_PAR)
-def velocity_gradients(n_cols, dx, dy, thickness, u, v, kind, film, gradients):
-    """Velocity gradients at wet evolved nodes, ``gradients[0:4] = du/dx,
-    du/dy, dv/dx, dv/dy``; central, one-sided next to dry or non-evolved
-    nodes, zero at dry nodes.
+def velocity_gradients(segments, n_cols, dx, dy, thickness, u, v, kind, film, gradients):
+    """Velocity gradients at the segments' wet evolved nodes, ``gradients[0:4]
+    = du/dx, du/dy, dv/dx, dv/dy``; central, one-sided next to dry or
+    non-evolved nodes, zero at dry nodes.
 
-    Only interior nodes are visited: the perimeter is never evolved, so its
-    entries keep the zeros the array starts with.
+    The segments hold interior nodes only (the perimeter is never evolved),
+    so every neighbour exists.
     """
-    n_rows = thickness.size // n_cols
     nc = np.uintp(n_cols)
-    for row in nb.prange(1, n_rows - 1):
-        start = np.uintp(row) * nc
-        for i in range(start + _ONE, start + nc - _ONE):
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
             dry = (kind[i] != ACTIVE) | (thickness[i] <= film)
             west = _wet(i - _ONE, thickness, kind, film)
             east = _wet(i + _ONE, thickness, kind, film)
@@ -742,19 +774,17 @@ def velocity_gradients(n_cols, dx, dy, thickness, u, v, kind, film, gradients):
 
 
 @nb.njit(**_PAR)
-def mark_static(n_cols, thickness, qx, qy, factor, kind, film, static):
-    """Flag wet cells that were at rest and that friction keeps at rest.
+def mark_static(segments, thickness, qx, qy, factor, kind, film, static):
+    """Flag the segments' wet cells that were at rest and that friction keeps at rest.
 
     Returns the number of static cells. None can be static where no cell is
     at rest to begin with, which :func:`desingularised_velocity` and
     :func:`combine_stage` count, so that the solver can skip this pass.
     """
-    n_rows = thickness.size // n_cols
-    nc = np.uintp(n_cols)
     count = 0
-    for row in nb.prange(n_rows):
-        start = np.uintp(row) * nc
-        for i in range(start, start + nc):
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
             is_static = _at_rest(kind[i], thickness[i], qx[i], qy[i], film) & (
                 factor[i] == 0.0
             )
@@ -765,7 +795,7 @@ def mark_static(n_cols, thickness, qx, qy, factor, kind, film, static):
 
 @nb.njit(**_PAR)
 def combine_stage(
-    n_cols, keep, thickness_old, qx_old, qy_old, thickness_new, qx_new, qy_new,
+    segments, keep, thickness_old, qx_old, qy_old, thickness_new, qx_new, qy_new,
     factor, static, kind, film, thickness, qx, qy, u, v,
 ):  # fmt: skip
     """``state = keep * old + (1 - keep) * (new with friction factor)``.
@@ -779,16 +809,16 @@ def combine_stage(
     (which it already is) rather than skipped, so that the loop has no
     branch and vectorises.
 
+    Only the segments' nodes are combined.
+
     Returns the number of wet evolved cells at rest in the combined state
     (see :func:`mark_static`).
     """
-    n_rows = thickness.size // n_cols
-    nc = np.uintp(n_cols)
     film4 = film**4
     resting = 0
-    for row in nb.prange(n_rows):
-        start = np.uintp(row) * nc
-        for i in range(start, start + nc):
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
             active = kind[i] == ACTIVE
             f = 0.0 if static[i] else factor[i]
             # A cell that friction stops in the second stage stops at the end
@@ -810,15 +840,13 @@ def combine_stage(
 
 @nb.njit(**_PAR)
 def update_peaks(
-    n_cols, time, thickness, u, v, terrain, kind, density, arrival_depth,
+    segments, time, thickness, u, v, terrain, kind, density, arrival_depth,
     max_depth, max_speed, max_pressure, max_momentum_flux, arrival_time,
 ):  # fmt: skip
-    """Running hazard maps from the current state (bed-normal depth h = c H)."""
-    n_rows = thickness.size // n_cols
-    nc = np.uintp(n_cols)
-    for row in nb.prange(n_rows):
-        start = np.uintp(row) * nc
-        for i in range(start, start + nc):
+    """Running hazard maps at the segments' nodes (bed-normal depth h = c H)."""
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
             if kind[i] != ACTIVE:
                 continue
             depth = terrain[COSINE, i] * thickness[i]

@@ -40,7 +40,7 @@ class HazardPeaks:
     def update(self, time, solver):
         """Fold the solver's current state, at ``time`` (s), into the maps."""
         kernels.update_peaks(
-            solver.shape[1],
+            solver.segments,
             time,
             solver.thickness,
             solver.u,

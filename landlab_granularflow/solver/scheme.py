@@ -27,6 +27,10 @@ Steps 3 and 4 are one pass, :func:`._kernels.sweep`, which keeps the fluxes
 of a few rows in cache instead of storing them; the first stage of a step
 runs a speeds-only sweep before it, for the CFL step. Every array the time
 loop touches is allocated in the constructor; the kernels allocate nothing.
+
+Every step visits only the tiles near material, the
+:class:`~.region.ActiveRegion`, found again before each step; its results
+are those of a sweep of the whole raster.
 """
 
 import math
@@ -34,6 +38,8 @@ import math
 import numpy as np
 
 from . import _kernels as kernels
+from .region import ActiveRegion
+from .region import fill_segments
 
 
 class NumericalInstabilityError(RuntimeError):
@@ -71,6 +77,14 @@ class FiniteVolumeSolver:
     centripetal_friction : bool
         Include the centripetal acceleration ``c kappa`` in the basal normal
         load.
+    active_region : bool, optional
+        Advance only the tiles near material (default); False sweeps the
+        whole raster every step, with the same results.
+    dtype : {numpy.float64, numpy.float32}, optional
+        Storage of the state and of the per-node arrays of a stage. The
+        arithmetic is in double precision either way; single-precision
+        storage halves the memory traffic and rounds every stored value to
+        about 7 digits (``benchmarks/README.md`` measures what that costs).
     """
 
     def __init__(
@@ -86,8 +100,13 @@ class FiniteVolumeSolver:
         pressure_form,
         hydrostatic_reconstruction,
         centripetal_friction,
+        active_region=True,
+        dtype=np.float64,
     ):
         self._n_rows, self._n_cols = kind.shape
+        self._dtype = np.dtype(dtype)
+        if self._dtype not in (np.float64, np.float32):
+            raise ValueError(f"dtype must be float64 or float32 (got {self._dtype})")
         self.set_geometry(kind, terrain)
         self._dx, self._dy = (float(s) for s in spacing)
         self.earth_pressure = earth_pressure
@@ -99,15 +118,18 @@ class FiniteVolumeSolver:
         self._centripetal = 1.0 if centripetal_friction else 0.0
 
         n = self._kind.size
-        self.thickness = np.zeros(n)
-        self.qx = np.zeros(n)
-        self.qy = np.zeros(n)
-        self.u = np.zeros(n)
-        self.v = np.zeros(n)
-        self._stage_state = (np.zeros(n), np.zeros(n), np.zeros(n))
+        # The state, the stage state and the velocities: the arrays that
+        # hold the dry state (zeros) outside the active region, one array
+        # so that the region can clear them in one pass.
+        self._dry_outside = np.zeros((8, n), dtype=self._dtype)
+        self.thickness, self.qx, self.qy, self.u, self.v = self._dry_outside[:5]
+        self._stage_state = tuple(self._dry_outside[5:])
+        self._region = ActiveRegion(
+            (self._n_rows, self._n_cols), kernels.BAND_ROWS, track=active_region
+        )
         # What a stage predicts, one array so that the kernel takes one
         # argument for it; the rows are named views.
-        self._prediction = np.zeros((kernels.N_PREDICTED_ROWS, n))
+        self._prediction = np.zeros((kernels.N_PREDICTED_ROWS, n), dtype=self._dtype)
         self._predicted = tuple(
             self._prediction[row]
             for row in (kernels.PREDICTED_THICKNESS, kernels.PREDICTED_QX, kernels.PREDICTED_QY)
@@ -115,14 +137,15 @@ class FiniteVolumeSolver:
         self._speed = self._prediction[kernels.PREDICTED_SPEED]
         self._normal_load = self._prediction[kernels.PREDICTED_NORMAL_LOAD]
         self._normal_thickness = self._prediction[kernels.PREDICTED_NORMAL_THICKNESS]
-        self._factor = np.zeros(n)
+        self._factor = np.zeros(n, dtype=self._dtype)
         self._static = np.zeros(n, dtype=np.uint8)
         self._static_count = 0
-        self._kx = np.ones(n)
-        self._ky = np.ones(n)
-        self._gradients = np.zeros((4, n))
-        self._row_speed = np.zeros((self._n_rows, 2))
-        self._row_outflow = np.zeros(self._n_rows)
+        self._kx = np.ones(n, dtype=self._dtype)
+        self._ky = np.ones(n, dtype=self._dtype)
+        self._gradients = np.zeros((4, n), dtype=self._dtype)
+        n_bands = kernels.band_count(self._n_rows)
+        self._band_speed = np.zeros((n_bands, 2))
+        self._band_outflow = np.zeros(n_bands)
         self._scratch = tuple(
             np.zeros(shape) for shape in kernels.scratch_shapes(self._n_rows, self._n_cols)
         )
@@ -148,6 +171,19 @@ class FiniteVolumeSolver:
             self._boundary_nodes, np.arange(self._n_rows + 1) * self._n_cols
         )
         self.terrain = terrain
+        # What the sweep reads of the terrain, in the storage precision.
+        self._terrain_arrays = tuple(
+            np.ascontiguousarray(values, dtype=self._dtype)
+            for values in (
+                terrain.table, terrain.bed, terrain.face_gravity_x, terrain.face_gravity_y,
+                terrain.face_nu_x, terrain.face_nu_y,
+            )
+        )  # fmt: skip
+
+    @property
+    def dtype(self):
+        """Storage type of the state."""
+        return self._dtype
 
     @property
     def shape(self):
@@ -162,6 +198,24 @@ class FiniteVolumeSolver:
         return view
 
     @property
+    def segments(self):
+        """Node ranges ``(start, stop)`` of the active region (see :mod:`.region`)."""
+        return self._region.segments
+
+    def take_touched(self):
+        """Node ranges the solver may have changed since the last call.
+
+        The state of every other node is what it was then; see
+        :meth:`.region.ActiveRegion.take_touched`.
+        """
+        return self._region.take_touched()
+
+    @property
+    def active_node_count(self):
+        """Number of nodes the next step visits."""
+        return self._region.n_nodes
+
+    @property
     def earth_pressure_coefficients(self):
         """``(K_x, K_y)`` at nodes from the last stage (read-only views)."""
         views = (self._kx.view(), self._ky.view())
@@ -172,10 +226,17 @@ class FiniteVolumeSolver:
     def set_state(self, thickness, u, v):
         """Set the vertical thickness (m) and horizontal velocity (m/s)."""
         active = self._kind == kernels.ACTIVE
+        self._dry_outside.fill(0.0)
         np.copyto(self.thickness, np.where(active, thickness, 0.0))
         np.multiply(self.thickness, np.where(active, u, 0.0), out=self.qx)
         np.multiply(self.thickness, np.where(active, v, 0.0), out=self.qy)
+        self._find_region(everywhere=True)
         self._update_velocity(self.thickness, self.qx, self.qy)
+
+    def _find_region(self, everywhere=False):
+        self._region.find(
+            self.thickness, self._dry_outside, self._static, everywhere=everywhere
+        )
 
     def volume(self):
         """Volume of material on the evolved cells, m^3."""
@@ -184,6 +245,7 @@ class FiniteVolumeSolver:
     def stable_time_step(self):
         """Largest step (s) that the CFL condition allows for the current state."""
         state = (self.thickness, self.qx, self.qy)
+        self._find_region()
         self._update_velocity(*state)
         self._coefficients(self.thickness)
         self._sweep(state, 0.0, update=False, lock=False)
@@ -226,6 +288,7 @@ class FiniteVolumeSolver:
         return steps, outflow, dt
 
     def _step(self, remaining, time):
+        self._find_region()
         stage = self._stage_state
         state = (self.thickness, self.qx, self.qy)
         dt, out_first = self._stage(state, None, remaining, time)
@@ -241,24 +304,24 @@ class FiniteVolumeSolver:
         returns the number of cells at rest in ``out``.
         """
         return kernels.combine_stage(
-            self._n_cols, keep, *old, *self._predicted, self._factor, self._static,
+            self.segments, keep, *old, *self._predicted, self._factor, self._static,
             self._kind, self.film_thickness, *out, self.u, self.v,
         )  # fmt: skip
 
     def _update_velocity(self, thickness, qx, qy):
         """Desingularise a state in place; returns the number of cells at rest."""
         return kernels.desingularised_velocity(
-            self._n_cols, thickness, qx, qy, self.film_thickness, self._kind, self.u, self.v
+            self.segments, thickness, qx, qy, self.film_thickness, self._kind, self.u, self.v
         )
 
     def _coefficients(self, thickness):
         """Earth-pressure coefficients of a state whose velocities are in u, v."""
         if self.earth_pressure.needs_velocity_gradients:
             kernels.velocity_gradients(
-                self._n_cols, self._dx, self._dy, thickness, self.u, self.v,
+                self.segments, self._n_cols, self._dx, self._dy, thickness, self.u, self.v,
                 self._kind, self.film_thickness, self._gradients,
             )  # fmt: skip
-        self.earth_pressure.coefficients(self._gradients, self._kx, self._ky)
+        self.earth_pressure.coefficients(self._gradients, self._kx, self._ky, self.segments)
 
     def _sweep(self, state, dt, *, update, lock):
         """Face fluxes of ``state`` and, with ``update``, its prediction after ``dt``.
@@ -266,18 +329,20 @@ class FiniteVolumeSolver:
         See :func:`._kernels.sweep`; the coefficients and the velocities in
         :attr:`u` and :attr:`v` must be those of the state.
         """
-        t = self.terrain
+        # The kernel writes the bands it visits only.
+        (self._band_outflow if update else self._band_speed).fill(0.0)
         kernels.sweep(
             update, self._n_cols, self._dx, self._dy, dt, *state, self.u, self.v,
-            self._kx, self._ky, self._kind, t.table, t.bed, t.face_gravity_x,
-            t.face_gravity_y, t.face_nu_x, t.face_nu_y, self._static, lock,
+            self._kx, self._ky, self._kind, *self._terrain_arrays, self._static, lock,
             self.film_thickness, self._centripetal, self._seed_form, self._well_balanced,
-            not self._seed_form, self._boundary_nodes, self._boundary_start, *self._scratch,
-            self._row_speed, self._row_outflow, self._prediction,
+            not self._seed_form, self._boundary_nodes, self._boundary_start,
+            self._region.bands, self._region.spans, *self._scratch, self._band_speed,
+            self._band_outflow, self._prediction,
         )  # fmt: skip
 
     def _cfl_step(self, remaining):
-        rate = self._row_speed[:, 0].max() / self._dx + self._row_speed[:, 1].max() / self._dy
+        fastest = self._band_speed.max(axis=0)
+        rate = fastest[0] / self._dx + fastest[1] / self._dy
         if not math.isfinite(rate):
             raise NumericalInstabilityError("non-finite wave speed in the flow state")
         if rate <= 0.0:
@@ -309,22 +374,23 @@ class FiniteVolumeSolver:
         self._predict(state, dt, lock=False)
         if resting:
             self._static_count = kernels.mark_static(
-                self._n_cols, thickness, qx, qy, self._factor, self._kind,
+                self.segments, thickness, qx, qy, self._factor, self._kind,
                 self.film_thickness, self._static,
             )  # fmt: skip
         elif self._static_count:
             # No cell at rest, so none static: what mark_static would write.
-            self._static.fill(0)
+            fill_segments(self._static, 0, self.segments)
             self._static_count = 0
         if self._static_count:
             self._predict(state, dt, lock=True)
         # The lock never closes a face to an open node: the outflow is the
         # same with or without it.
-        return dt, float(self._row_outflow.sum())
+        return dt, float(self._band_outflow.sum())
 
     def _predict(self, state, dt, lock):
         """Node update and friction factor."""
         self._sweep(state, dt, update=True, lock=lock)
         self.basal_friction.friction_factor(
-            self._speed, self._normal_load, self._normal_thickness, dt, self._factor
+            self._speed, self._normal_load, self._normal_thickness, dt, self._factor,
+            self.segments,
         )

@@ -27,7 +27,7 @@ class ConstantK(EarthPressure):
     def __init__(self, k):
         self.k = k
 
-    def coefficients(self, gradients, kx, ky):
+    def coefficients(self, gradients, kx, ky, segments):
         kx.fill(self.k)
         ky.fill(self.k)
 

@@ -1,0 +1,75 @@
+"""Fast exchange between the component's fields and the solver's state.
+
+A call of :meth:`ShallowGranularFlow.run_one_step` must read the fields in
+case a driver changed them and write them back afterwards. On a large DEM
+with a small flow these whole-grid passes would cost more than the flow
+itself, so they are numba kernels that read each array once, allocate
+nothing, and write back only the nodes the solver may have changed.
+"""
+
+import numba as nb
+import numpy as np
+
+from .solver.region import segment_bounds
+
+_PAR = {"cache": True, "nogil": True, "parallel": True}
+
+
+@nb.njit(**_PAR)
+def count_differences(values, other):
+    """Number of entries in which two arrays differ (NaN equals NaN).
+
+    Examples
+    --------
+    >>> count_differences(np.array([1.0, np.nan, 3.0]), np.array([1.0, np.nan, 4.0]))
+    1
+    """
+    count = 0
+    for i in nb.prange(values.size):
+        a = values[i]
+        b = other[i]
+        count += not ((a == b) | (np.isnan(a) & np.isnan(b)))
+    return count
+
+
+@nb.njit(**_PAR)
+def count_state_differences(depth, x_velocity, y_velocity, thickness, cosine, u, v):
+    """Number of nodes whose fields differ from the state ``(c H, u, v)``.
+
+    Zero means that the fields hold exactly what :func:`write_state` wrote
+    from this state (a NaN in a field always counts as a difference).
+
+    Examples
+    --------
+    >>> depth, u = np.array([0.5, 1.0]), np.array([0.0, 2.0])
+    >>> count_state_differences(depth, u, u, np.array([1.0, 2.0]), np.full(2, 0.5), u, u)
+    0
+    """
+    count = 0
+    for i in nb.prange(depth.size):
+        count += (
+            (depth[i] != thickness[i] * cosine[i])
+            | (x_velocity[i] != u[i])
+            | (y_velocity[i] != v[i])
+        )
+    return count
+
+
+@nb.njit(**_PAR)
+def write_state(segments, depth, x_velocity, y_velocity, thickness, cosine, u, v):
+    """Write the state ``(c H, u, v)`` into the fields at the segments' nodes.
+
+    Examples
+    --------
+    >>> depth, u = np.zeros(3), np.zeros(3)
+    >>> write_state(np.array([[1, 3]]), depth, u, u, np.full(3, 2.0), np.full(3, 0.5),
+    ...             np.zeros(3), np.zeros(3))
+    >>> depth
+    array([0., 1., 1.])
+    """
+    for k in nb.prange(segments.shape[0]):
+        start, stop = segment_bounds(segments, k)
+        for i in range(start, stop):
+            depth[i] = thickness[i] * cosine[i]
+            x_velocity[i] = u[i]
+            y_velocity[i] = v[i]
