@@ -21,11 +21,13 @@ from .exchange import write_state
 from .rheology._validate import angle_in_degrees
 from .rheology._validate import positive
 from .solver import ACTIVE
+from .solver import LOOPED
 from .solver import OPEN
 from .solver import WALL
 from .solver import FiniteVolumeSolver
 from .solver import HazardPeaks
 from .solver.region import every_node
+from .solver.scheme import looped_partners
 
 #: Default film thickness as a fraction of the thickest release (dem_metric 3.2).
 FILM_FRACTION = 5e-4
@@ -474,11 +476,10 @@ class ShallowGranularFlow(Component):
 
     def _node_kind(self):
         status = self._grid.status_at_node
-        if np.any(status == NodeStatus.LOOPED):
-            raise ValueError("ShallowGranularFlow does not support looped boundaries")
         kind = np.full(status.shape, OPEN, dtype=np.int8)
         kind[status == NodeStatus.CORE] = ACTIVE
         kind[status == NodeStatus.CLOSED] = WALL
+        kind[status == NodeStatus.LOOPED] = LOOPED
         return kind.reshape(self._grid.shape)
 
     def _vertical_thickness(self):
@@ -493,6 +494,11 @@ class ShallowGranularFlow(Component):
     def _build_terrain(self, kind):
         grid = self._grid
         z = grid.at_node["topographic__elevation"].reshape(grid.shape)
+        ghosts, partners = looped_partners(kind)
+        if ghosts.size:
+            # A looped node stands for the cell on the opposite edge, bed included.
+            z = z.copy()
+            z.flat[ghosts] = z.flat[partners]
         if self._reference_slope is None:
             return _terrain.dem_terrain(z, kind, grid.dx, grid.dy, self._gravity)
         return _terrain.reference_plane_terrain(
@@ -548,8 +554,9 @@ class ShallowGranularFlow(Component):
             raise ValueError(
                 f"granular_flow__depth must be finite and >= 0 (node {bad}: {depth[bad]!r})"
             )
-        active = self._solver.kind == ACTIVE
-        outside = (depth > 0.0) & ~active
+        kind = self._solver.kind
+        # Looped nodes show copies of the cells they stand for; they are not read.
+        outside = (depth > 0.0) & (kind != ACTIVE) & (kind != LOOPED)
         if np.any(outside):
             lost = float(np.sum(depth[outside] / self._solver.terrain.cosine[outside]))
             warnings.warn(
@@ -570,7 +577,7 @@ class ShallowGranularFlow(Component):
         solver = self._solver
         fields = [self._grid.at_node[name] for name in STATE_FIELDS]
         touched = solver.take_touched()
-        if self._store_everything:
+        if self._store_everything or solver.has_looped_nodes:
             touched = every_node(solver.thickness.size)
         write_state(touched, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v)
         self._store_everything = False

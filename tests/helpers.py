@@ -1,6 +1,7 @@
 """Set-ups shared by the tests: channels, releases and diagnostics."""
 
 import numpy as np
+from landlab import NodeStatus
 from landlab import RasterModelGrid
 
 G = 9.81
@@ -59,3 +60,20 @@ def run_to(flow, times):
     for t in times:
         flow.run_one_step(t - flow.elapsed_time)
         yield t
+
+
+def periodic_channel(n_cols, dx, rows=3):
+    """A channel along x that is periodic at its ends and walled at its sides.
+
+    Returns a grid with zero ``topographic__elevation`` and
+    ``granular_flow__depth``; the ends are looped (Landlab's periodic
+    boundaries), so material leaving one end enters at the other.
+    """
+    grid = RasterModelGrid((rows + 2, n_cols), xy_spacing=dx)
+    grid.set_status_at_node_on_edges(
+        right=NodeStatus.LOOPED, left=NodeStatus.LOOPED, top=NodeStatus.CLOSED,
+        bottom=NodeStatus.CLOSED,
+    )  # fmt: skip
+    grid.add_zeros("topographic__elevation", at="node")
+    grid.add_zeros("granular_flow__depth", at="node")
+    return grid

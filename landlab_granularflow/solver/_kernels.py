@@ -52,8 +52,10 @@ import numpy as np
 
 from .region import segment_bounds
 
-#: Node kinds: evolved cells, open (outflow) boundary nodes, walls.
-ACTIVE, OPEN, WALL = 0, 1, 2
+#: Node kinds: evolved cells, open (outflow) boundary nodes, walls, and
+#: looped (periodic) boundary nodes, which hold a copy of the state of the
+#: cell on the opposite edge (see :func:`fill_looped`).
+ACTIVE, OPEN, WALL, LOOPED = 0, 1, 2, 3
 
 #: Rows of the terrain table (see :class:`landlab_granularflow.terrain.Terrain`).
 (
@@ -181,9 +183,10 @@ def _face_flux(
     # the speed alone take element 5 and LLVM drops the rest.
     #
     # Ghost states, selected rather than branched to (so that the face loops
-    # vectorise): the side that is not evolved takes the other side's state.
-    ghost_low = k_low != ACTIVE
-    ghost_high = k_high != ACTIVE
+    # vectorise): a wall or open side takes the other side's state; a looped
+    # node holds a copy of a real cell and is used as it is.
+    ghost_low = (k_low != ACTIVE) & (k_low != LOOPED)
+    ghost_high = (k_high != ACTIVE) & (k_high != LOOPED)
     # An open boundary copies the inner state while the flow leaves through
     # it and reflects like a wall while the flow points inwards, so that it
     # never imports material.
@@ -860,3 +863,25 @@ def update_peaks(
             max_momentum_flux[i] = max(max_momentum_flux[i], depth * speed2)
             if depth > arrival_depth and np.isnan(arrival_time[i]):
                 arrival_time[i] = time
+
+
+@nb.njit(cache=True, nogil=True)
+def fill_looped(ghosts, partners, thickness, qx, qy, u, v, kx, ky):
+    """Copy the state of each partner cell into its looped boundary node.
+
+    A looped node on one edge of the raster stands for the cell next to the
+    opposite edge (Landlab's periodic boundaries). Its copy feeds the face
+    flux to its inner neighbour, while the limited differences next to it
+    are first order on both sides of the seam, so that the two copies of
+    each seam face carry the same flux and mass is conserved.
+    """
+    for k in range(ghosts.size):
+        g = ghosts[k]
+        p = partners[k]
+        thickness[g] = thickness[p]
+        qx[g] = qx[p]
+        qy[g] = qy[p]
+        u[g] = u[p]
+        v[g] = v[p]
+        kx[g] = kx[p]
+        ky[g] = ky[p]

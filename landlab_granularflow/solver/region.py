@@ -143,6 +143,12 @@ class ActiveRegion:
         segments = self.segments
         return int(np.sum(segments[:, 1] - segments[:, 0]))
 
+    def set_tracking(self, track):
+        """Follow the material (True) or cover every interior node (False)."""
+        self._track = bool(track)
+        if not self._track:
+            self._cover_everything()
+
     def take_touched(self):
         """Segments of every node the region held since the last call.
 

@@ -53,8 +53,9 @@ class FiniteVolumeSolver:
     ----------
     kind : ndarray of int, shape (n_rows, n_cols)
         Node kinds: ``ACTIVE`` cells are evolved, ``OPEN`` nodes are outflow
-        boundaries, ``WALL`` nodes reflect. The perimeter must not be
-        ``ACTIVE``.
+        boundaries, ``WALL`` nodes reflect, ``LOOPED`` perimeter nodes are
+        periodic (each stands for the cell next to the opposite edge). The
+        perimeter must not be ``ACTIVE``.
     spacing : tuple of float
         ``(dx, dy)``, m.
     terrain : Terrain
@@ -79,7 +80,8 @@ class FiniteVolumeSolver:
         load.
     active_region : bool, optional
         Advance only the tiles near material (default); False sweeps the
-        whole raster every step, with the same results.
+        whole raster every step, with the same results. Rasters with looped
+        boundaries are always swept whole (material crosses the seam).
     dtype : {numpy.float64, numpy.float32}, optional
         Storage of the state and of the per-node arrays of a stage. The
         arithmetic is in double precision either way; single-precision
@@ -124,8 +126,11 @@ class FiniteVolumeSolver:
         self._dry_outside = np.zeros((8, n), dtype=self._dtype)
         self.thickness, self.qx, self.qy, self.u, self.v = self._dry_outside[:5]
         self._stage_state = tuple(self._dry_outside[5:])
+        self._track_region = bool(active_region)
         self._region = ActiveRegion(
-            (self._n_rows, self._n_cols), kernels.BAND_ROWS, track=active_region
+            (self._n_rows, self._n_cols),
+            kernels.BAND_ROWS,
+            track=self._track_region and not self._ghosts.size,
         )
         # What a stage predicts, one array so that the kernel takes one
         # argument for it; the rows are named views.
@@ -170,6 +175,9 @@ class FiniteVolumeSolver:
         self._boundary_start = np.searchsorted(
             self._boundary_nodes, np.arange(self._n_rows + 1) * self._n_cols
         )
+        self._ghosts, self._partners = looped_partners(kind)
+        if hasattr(self, "_region"):
+            self._region.set_tracking(self._track_region and not self._ghosts.size)
         self.terrain = terrain
         # What the sweep reads of the terrain, in the storage precision.
         self._terrain_arrays = tuple(
@@ -184,6 +192,11 @@ class FiniteVolumeSolver:
     def dtype(self):
         """Storage type of the state."""
         return self._dtype
+
+    @property
+    def has_looped_nodes(self):
+        """True if the raster has looped (periodic) boundary nodes."""
+        return bool(self._ghosts.size)
 
     @property
     def shape(self):
@@ -240,14 +253,15 @@ class FiniteVolumeSolver:
 
     def volume(self):
         """Volume of material on the evolved cells, m^3."""
-        return float(self.thickness.sum()) * self._dx * self._dy
+        evolved = self._kind == kernels.ACTIVE
+        return float(self.thickness.sum(where=evolved)) * self._dx * self._dy
 
     def stable_time_step(self):
         """Largest step (s) that the CFL condition allows for the current state."""
         state = (self.thickness, self.qx, self.qy)
         self._find_region()
         self._update_velocity(*state)
-        self._coefficients(self.thickness)
+        self._coefficients(state)
         self._sweep(state, 0.0, update=False, lock=False)
         return self._cfl_step(math.inf)
 
@@ -285,6 +299,12 @@ class FiniteVolumeSolver:
             steps += 1
             if peaks is not None:
                 peaks.update(start_time + elapsed, self)
+        if self._ghosts.size:
+            # The looped nodes show the state they stand for.
+            kernels.fill_looped(
+                self._ghosts, self._partners, self.thickness, self.qx, self.qy, self.u,
+                self.v, self._kx, self._ky,
+            )  # fmt: skip
         return steps, outflow, dt
 
     def _step(self, remaining, time):
@@ -314,14 +334,23 @@ class FiniteVolumeSolver:
             self.segments, thickness, qx, qy, self.film_thickness, self._kind, self.u, self.v
         )
 
-    def _coefficients(self, thickness):
-        """Earth-pressure coefficients of a state whose velocities are in u, v."""
+    def _coefficients(self, state):
+        """Earth-pressure coefficients of a state whose velocities are in u, v.
+
+        Then the looped boundary nodes, if any, take their copies of the
+        state, its velocities and coefficients.
+        """
+        thickness = state[0]
         if self.earth_pressure.needs_velocity_gradients:
             kernels.velocity_gradients(
                 self.segments, self._n_cols, self._dx, self._dy, thickness, self.u, self.v,
                 self._kind, self.film_thickness, self._gradients,
             )  # fmt: skip
         self.earth_pressure.coefficients(self._gradients, self._kx, self._ky, self.segments)
+        if self._ghosts.size:
+            kernels.fill_looped(
+                self._ghosts, self._partners, *state, self.u, self.v, self._kx, self._ky
+            )
 
     def _sweep(self, state, dt, *, update, lock):
         """Face fluxes of ``state`` and, with ``update``, its prediction after ``dt``.
@@ -364,7 +393,7 @@ class FiniteVolumeSolver:
             # time. The scheme has always done so, and dropping it would
             # change the results in films, so the first stage keeps it.
             resting = self._update_velocity(thickness, qx, qy)
-        self._coefficients(thickness)
+        self._coefficients(state)
         if dt is None:
             self._sweep(state, 0.0, update=False, lock=False)
             try:
@@ -394,3 +423,18 @@ class FiniteVolumeSolver:
             self._speed, self._normal_load, self._normal_thickness, dt, self._factor,
             self.segments,
         )
+
+
+def looped_partners(kind):
+    """Looped boundary nodes and the cells whose state they copy.
+
+    A looped node in the first (last) column stands for the node in the last
+    (first) interior column of its row; likewise for rows.
+    """
+    n_rows, n_cols = kind.shape
+    rows, cols = np.nonzero(kind == kernels.LOOPED)
+    partner_rows = np.where(rows == 0, n_rows - 2, np.where(rows == n_rows - 1, 1, rows))
+    partner_cols = np.where(cols == 0, n_cols - 2, np.where(cols == n_cols - 1, 1, cols))
+    ghosts = (rows * n_cols + cols).astype(np.intp)
+    partners = (partner_rows * n_cols + partner_cols).astype(np.intp)
+    return ghosts, partners

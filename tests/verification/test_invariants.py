@@ -5,6 +5,8 @@ import pytest
 from landlab import RasterModelGrid
 
 from landlab_granularflow import ShallowGranularFlow
+from tests.helpers import centre_line
+from tests.helpers import periodic_channel
 from tests.helpers import set_core
 
 
@@ -137,3 +139,36 @@ def test_open_boundaries_never_import_material():
     assert np.all(np.diff(outflow) >= 0.0)
     assert outflow[-1] > 0.1 * volume  # it leaves through the far edge
     assert flow.total_volume + flow.volume_outflow == pytest.approx(volume, rel=1e-12)
+
+
+def test_uniform_layer_on_a_periodic_incline_stays_uniform():
+    # V6/V7 onset on an endless incline: no ends, so the layer stays uniform
+    # and accelerates at g (sin 30 - cos 30 tan 20) = 1.81281 m/s^2.
+    grid = periodic_channel(40, 0.5)
+    grid.at_node["granular_flow__depth"][grid.core_nodes] = 0.4
+    flow = ShallowGranularFlow(
+        grid, rheology="savage_hutter", basal_friction_angle=20.0, reference_slope=30.0
+    )
+    volume = flow.total_volume
+    flow.run_one_step(2.0)
+    core = grid.core_nodes
+    u = grid.at_node["granular_flow__x_velocity"][core]
+    np.testing.assert_allclose(u, 2.0 * 1.81281, rtol=1e-5)
+    np.testing.assert_allclose(grid.at_node["granular_flow__depth"][core], 0.4, rtol=1e-12)
+    assert flow.total_volume == pytest.approx(volume, rel=1e-13)
+
+
+def test_material_crosses_the_seam_of_a_periodic_channel():
+    grid = periodic_channel(60, 0.5)
+    set_core(grid, lambda x, y: 0.5 * (1.0 - ((x - 25.0) / 3.0) ** 2))
+    flow = ShallowGranularFlow(
+        grid, rheology="hydraulic", basal_friction_angle=25.0, reference_slope=35.0
+    )
+    volume = flow.total_volume
+    for _ in range(8):
+        flow.run_one_step(0.5)
+    _, h = centre_line(grid)
+    assert flow.total_volume == pytest.approx(volume, rel=1e-12)
+    assert flow.volume_outflow == 0.0
+    # The slide has wrapped round: material is on both sides of the seam.
+    assert h[1] > 0.01 and h[-2] > 0.01
