@@ -7,6 +7,7 @@ from .component import ShallowGranularFlow
 from .rheology import BasalFriction
 from .rheology import Coulomb
 from .rheology import EarthPressure
+from .rheology import Hungr
 from .rheology import Hydraulic
 from .rheology import SavageHutter
 from .solver import NumericalInstabilityError
@@ -20,6 +21,7 @@ __all__ = [
     "BasalFriction",
     "Coulomb",
     "EarthPressure",
+    "Hungr",
     "Hydraulic",
     "NumericalInstabilityError",
     "SavageHutter",

@@ -14,12 +14,14 @@ from .earth_pressure import EarthPressure
 from .earth_pressure import Hydraulic
 from .earth_pressure import SavageHutter
 from .earth_pressure import savage_hutter_coefficients
+from .hungr import Hungr
 from .mu_i import MuI
 
 __all__ = [
     "BasalFriction",
     "Coulomb",
     "EarthPressure",
+    "Hungr",
     "Hydraulic",
     "MuI",
     "SavageHutter",

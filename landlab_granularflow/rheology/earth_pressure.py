@@ -31,9 +31,16 @@ class EarthPressure(Selectable):
     needs_velocity_gradients : bool
         If True the solver computes the velocity gradients every stage and
         passes them to :meth:`coefficients`.
+    carries_history : bool
+        If True the coefficients are a property of the material, not of the
+        current strain rate: the solver keeps ``kx`` and ``ky`` from step
+        to step (1 where material arrives), carries them with the flow, and
+        after each step calls :meth:`evolve`; :meth:`coefficients` is then
+        not needed.
     """
 
     needs_velocity_gradients = False
+    carries_history = False
     registry = {}
 
     def coefficients(self, gradients, kx, ky, segments):
@@ -52,6 +59,23 @@ class EarthPressure(Selectable):
             ``(start, stop)`` ranges of the nodes to fill (the solver's
             active region; :func:`~landlab_granularflow.solver.region.every_node`
             covers a whole array).
+        """
+        raise NotImplementedError
+
+    def evolve(self, gradients, dt, kx, ky, segments):
+        """Update carried coefficients for the strain of one step (``carries_history``).
+
+        Parameters
+        ----------
+        gradients : ndarray of float, shape (4, n_nodes)
+            Velocity gradients at the end of the step, 1/s.
+        dt : float
+            Step, s.
+        kx, ky : ndarray of float, shape (n_nodes,)
+            The carried coefficients, already moved with the flow; updated
+            in place at the segments' nodes.
+        segments : ndarray of int, shape (n_segments, 2)
+            ``(start, stop)`` node ranges to update.
         """
         raise NotImplementedError
 
@@ -76,6 +100,34 @@ class Hydraulic(EarthPressure, name="hydraulic"):
     def coefficients(self, gradients, kx, ky, segments):
         fill_segments(kx, 1.0, segments)
         fill_segments(ky, 1.0, segments)
+
+
+def friction_angles(internal_friction_angle, basal_friction_angle):
+    """Validated ``(phi, delta)`` of a Mohr-Coulomb closure, degrees.
+
+    ``phi`` is one angle, ``delta`` one or one per node; ``delta <= phi``
+    (the active and passive coefficients are real only then).
+
+    Examples
+    --------
+    >>> friction_angles(30.0, [10.0, 20.0])
+    (30.0, array([10., 20.]))
+    >>> friction_angles(20.0, 25.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: basal_friction_angle (25.0 degrees) must not exceed ...
+    """
+    phi = angle_in_degrees(internal_friction_angle, "internal_friction_angle")
+    if phi.ndim:
+        raise ValueError("internal_friction_angle must be a single angle")
+    delta = angle_in_degrees(basal_friction_angle, "basal_friction_angle")
+    if np.any(delta > phi):
+        raise ValueError(
+            f"basal_friction_angle ({float(delta.max())} degrees) must not exceed "
+            f"internal_friction_angle ({float(phi)} degrees): the earth-pressure "
+            "coefficients are not real for delta > phi"
+        )
+    return float(phi), delta
 
 
 def savage_hutter_coefficients(internal_friction_angle, basal_friction_angle):
@@ -185,16 +237,7 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
         strain_rate_scale=1e-3,
         rest_coefficient=None,
     ):
-        phi = angle_in_degrees(internal_friction_angle, "internal_friction_angle")
-        if phi.ndim:
-            raise ValueError("internal_friction_angle must be a single angle")
-        delta = angle_in_degrees(basal_friction_angle, "basal_friction_angle")
-        if np.any(delta > phi):
-            raise ValueError(
-                f"basal_friction_angle ({float(delta.max())} degrees) must not exceed "
-                f"internal_friction_angle ({float(phi)} degrees) for Savage-Hutter "
-                "earth pressure"
-            )
+        phi, delta = friction_angles(internal_friction_angle, basal_friction_angle)
         if switch not in self._SWITCHES:
             raise ValueError(
                 f"switch must be one of {sorted(self._SWITCHES)} (got {switch!r})"

@@ -885,3 +885,43 @@ def fill_looped(ghosts, partners, thickness, qx, qy, u, v, kx, ky):
         v[g] = v[p]
         kx[g] = kx[p]
         ky[g] = ky[p]
+
+
+@nb.njit(inline="always", **_JIT)
+def _upwind_change(values, i, stride, spacing, velocity, low_usable, high_usable):
+    """``-velocity d(values)/dx`` by first-order upwinding; 0 from an unusable side."""
+    low = values[i] - values[i - stride] if low_usable else 0.0
+    high = values[i + stride] - values[i] if high_usable else 0.0
+    return -(max(velocity, 0.0) * low + min(velocity, 0.0) * high) / spacing
+
+
+@nb.njit(**_PAR)
+def carry_coefficients(segments, n_cols, dx, dy, dt, thickness, u, v, kind, film, kx, ky, moved):
+    """Move carried earth-pressure coefficients with the flow for one step.
+
+    ``dK/dt + u . grad K = 0`` by first-order upwinding from wet evolved
+    neighbours (stable for the CFL step, whose Courant number is at most
+    1/2); dry nodes are reset to 1, the state of material at rest. The
+    values are computed into ``moved`` (shape ``(2, n_nodes)``) and then
+    copied, so that every node sees its neighbours' old values.
+    """
+    nc = np.uintp(n_cols)
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
+            west = _wet(i - _ONE, thickness, kind, film)
+            east = _wet(i + _ONE, thickness, kind, film)
+            south = _wet(i - nc, thickness, kind, film)
+            north = _wet(i + nc, thickness, kind, film)
+            wet = _wet(i, thickness, kind, film)
+            for row in range(2):
+                k = kx if row == 0 else ky
+                change = _upwind_change(k, i, _ONE, dx, u[i], west, east) + _upwind_change(
+                    k, i, nc, dy, v[i], south, north
+                )
+                moved[row, i] = k[i] + dt * change if wet else 1.0
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
+            kx[i] = moved[0, i]
+            ky[i] = moved[1, i]

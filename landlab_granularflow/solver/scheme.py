@@ -148,6 +148,9 @@ class FiniteVolumeSolver:
         self._kx = np.ones(n, dtype=self._dtype)
         self._ky = np.ones(n, dtype=self._dtype)
         self._gradients = np.zeros((4, n), dtype=self._dtype)
+        # Scratch for carrying coefficients that are a material history.
+        carried = (2, n) if earth_pressure.carries_history else (2, 0)
+        self._moved_coefficients = np.zeros(carried, dtype=self._dtype)
         n_bands = kernels.band_count(self._n_rows)
         self._band_speed = np.zeros((n_bands, 2))
         self._band_outflow = np.zeros(n_bands)
@@ -315,7 +318,22 @@ class FiniteVolumeSolver:
         resting = self._combine(0.0, stage, stage)
         _, out_second = self._stage(stage, dt, remaining, time, resting)
         self._combine(0.5, state, state)
+        if self.earth_pressure.carries_history:
+            self._carry_coefficients(dt)
         return dt, 0.5 * dt * (out_first + out_second)
+
+    def _carry_coefficients(self, dt):
+        """Move history coefficients with the flow, then strain them (see EarthPressure)."""
+        kernels.velocity_gradients(
+            self.segments, self._n_cols, self._dx, self._dy, self.thickness, self.u, self.v,
+            self._kind, self.film_thickness, self._gradients,
+        )  # fmt: skip
+        kernels.carry_coefficients(
+            self.segments, self._n_cols, self._dx, self._dy, dt, self.thickness, self.u,
+            self.v, self._kind, self.film_thickness, self._kx, self._ky,
+            self._moved_coefficients,
+        )  # fmt: skip
+        self.earth_pressure.evolve(self._gradients, dt, self._kx, self._ky, self.segments)
 
     def _combine(self, keep, old, out):
         """SSP-RK2 combination of ``old`` and the prediction into ``out``.

@@ -9,8 +9,10 @@ closure the cap extends everywhere, so K = K_act throughout.
 import numpy as np
 import pytest
 from landlab import RasterModelGrid
+from scipy.optimize import brentq
 
 from landlab_granularflow import EarthPressure
+from landlab_granularflow import Hungr
 from landlab_granularflow import SavageHutter
 from landlab_granularflow import ShallowGranularFlow
 from tests.helpers import G
@@ -154,3 +156,16 @@ def test_second_order_on_smooth_parts():
     errors = np.array(errors)
     rates = np.log2(errors[:-1] / errors[1:])
     assert np.all(rates > 1.8), rates
+
+
+def test_cap_with_hungr_spreads_as_an_active_cap():
+    """V3 case A with Hungr's K: the spreading cap softens from K = 1 to K_a within
+    2.5 % strain, so it spreads a little more than the constant-K_a cap and much
+    less than a K = 1 cap; the centre of mass is independent of K (V6)."""
+    law = Hungr(internal_friction_angle=35.0, basal_friction_angle=25.0)
+    (centre, length, height), = cap_run(law, 0.1, [5.0])
+    hydrostatic = brentq(lambda L: cap_time(L, 1.0, 35.0, 1.0, 20.0) - 5.0, 20.01, 60.0)
+    active = CASE_A[5.0][1]
+    assert centre == pytest.approx(23.4949, rel=5e-4)
+    assert active < length < active + 0.15 * (hydrostatic - active)
+    assert height == pytest.approx(20.0 / length, rel=0.02)
