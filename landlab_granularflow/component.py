@@ -228,6 +228,7 @@ class ShallowGranularFlow(Component):
         basal_friction="coulomb",
         basal_friction_angle=20.0,
         internal_friction_angle=30.0,
+        voellmy_xi=1000.0,
         reference_slope=None,
         density=2000.0,
         cfl=0.4,
@@ -248,16 +249,25 @@ class ShallowGranularFlow(Component):
             ``granular_flow__depth`` at nodes.
         rheology : str or EarthPressure, optional
             Lateral stress closure: ``"savage_hutter"`` (active/passive earth
-            pressure) or ``"hydraulic"`` (K = 1), or an
-            :class:`~landlab_granularflow.rheology.EarthPressure` instance.
+            pressure), ``"hydraulic"`` (K = 1), ``"hungr"`` (strain-dependent
+            K carried with the material), ``"mu_i"`` (K from Jop et al.'s
+            mu(I) law, the seed paper's model), or an
+            :class:`~landlab_granularflow.rheology.EarthPressure` instance
+            (to set parameters beyond the keywords below).
         basal_friction : str or BasalFriction, optional
-            Basal friction law: ``"coulomb"``, or a
+            Basal friction law: ``"coulomb"``, ``"voellmy"``,
+            ``"pouliquen_forterre"``, ``"mu_i"`` (depth-averaged mu(I)), or a
             :class:`~landlab_granularflow.rheology.BasalFriction` instance.
+            The Pouliquen-Forterre and mu(I) laws default to glass beads;
+            pass an instance for other materials.
         basal_friction_angle : float or array_like, optional
-            Bed friction angle delta, degrees; Coulomb ``mu = tan(delta)``.
-            One value per node gives a friction map.
+            Bed friction angle delta, degrees; Coulomb and Voellmy
+            ``mu = tan(delta)``. One value per node gives a friction map.
         internal_friction_angle : float, optional
-            Internal friction angle phi, degrees (Savage-Hutter).
+            Internal friction angle phi, degrees (Savage-Hutter, Hungr).
+        voellmy_xi : float or array_like, optional
+            Voellmy's turbulence coefficient xi, m/s^2 (one value per node
+            gives a map).
         reference_slope : float or None, optional
             Inclination of the reference plane, degrees. ``None`` (default)
             runs on the DEM itself.
@@ -331,6 +341,8 @@ class ShallowGranularFlow(Component):
         parameters = {
             "basal_friction_angle": basal_friction_angle,
             "internal_friction_angle": internal_friction_angle,
+            "voellmy_xi": voellmy_xi,
+            "gravity": self._gravity,
         }
         self._earth_pressure = _rheology.build(
             rheology, _rheology.EarthPressure, "rheology", **parameters
