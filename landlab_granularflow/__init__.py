@@ -9,6 +9,7 @@ from .rheology import Coulomb
 from .rheology import EarthPressure
 from .rheology import Hungr
 from .rheology import Hydraulic
+from .rheology import MuI
 from .rheology import SavageHutter
 from .solver import NumericalInstabilityError
 
@@ -23,6 +24,7 @@ __all__ = [
     "EarthPressure",
     "Hungr",
     "Hydraulic",
+    "MuI",
     "NumericalInstabilityError",
     "SavageHutter",
     "ShallowGranularFlow",

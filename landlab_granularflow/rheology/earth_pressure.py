@@ -31,6 +31,11 @@ class EarthPressure(Selectable):
     needs_velocity_gradients : bool
         If True the solver computes the velocity gradients every stage and
         passes them to :meth:`coefficients`.
+    needs_thickness : bool
+        If True :meth:`coefficients` also receives the vertical thickness
+        ``H`` and ``g_p``, the basal pressure per unit bulk density and
+        vertical thickness (``g cos^2(theta)`` on a DEM), so that a closure
+        can use the pressure ``rho g_p H``.
     carries_history : bool
         If True the coefficients are a property of the material, not of the
         current strain rate: the solver keeps ``kx`` and ``ky`` from step
@@ -40,6 +45,7 @@ class EarthPressure(Selectable):
     """
 
     needs_velocity_gradients = False
+    needs_thickness = False
     carries_history = False
     registry = {}
 

@@ -182,6 +182,11 @@ class FiniteVolumeSolver:
         if hasattr(self, "_region"):
             self._region.set_tracking(self._track_region and not self._ghosts.size)
         self.terrain = terrain
+        # Basal pressure per unit bulk density and vertical thickness, for
+        # closures that need the pressure (EarthPressure.needs_thickness).
+        self._pressure_gravity = np.ascontiguousarray(
+            terrain.table[kernels.NORMAL_GRAVITY] * terrain.cosine, dtype=self._dtype
+        )
         # What the sweep reads of the terrain, in the storage precision.
         self._terrain_arrays = tuple(
             np.ascontiguousarray(values, dtype=self._dtype)
@@ -364,7 +369,13 @@ class FiniteVolumeSolver:
                 self.segments, self._n_cols, self._dx, self._dy, thickness, self.u, self.v,
                 self._kind, self.film_thickness, self._gradients,
             )  # fmt: skip
-        self.earth_pressure.coefficients(self._gradients, self._kx, self._ky, self.segments)
+        if self.earth_pressure.needs_thickness:
+            self.earth_pressure.coefficients(
+                self._gradients, self._kx, self._ky, self.segments, thickness,
+                self._pressure_gravity,
+            )  # fmt: skip
+        else:
+            self.earth_pressure.coefficients(self._gradients, self._kx, self._ky, self.segments)
         if self._ghosts.size:
             kernels.fill_looped(
                 self._ghosts, self._partners, *state, self.u, self.v, self._kx, self._ky
