@@ -392,6 +392,15 @@ class ShallowGranularFlow(Component):
         return float(np.sum(self._vertical_thickness()[self._active_nodes()]) * self._cell_area)
 
     @property
+    def vertical_thickness(self):
+        """Thickness of material measured vertically, m (a new array).
+
+        ``h / cos(theta)`` from ``granular_flow__depth``: what a deposit
+        adds to ``topographic__elevation``.
+        """
+        return self._vertical_thickness()
+
+    @property
     def volume_outflow(self):
         """Volume that has left through open boundaries, m^3."""
         return self._outflow
