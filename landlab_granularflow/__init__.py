@@ -10,7 +10,10 @@ from .rheology import EarthPressure
 from .rheology import Hungr
 from .rheology import Hydraulic
 from .rheology import MuI
+from .rheology import MuIFriction
+from .rheology import PouliquenForterre
 from .rheology import SavageHutter
+from .rheology import Voellmy
 from .solver import NumericalInstabilityError
 
 try:
@@ -25,7 +28,10 @@ __all__ = [
     "Hungr",
     "Hydraulic",
     "MuI",
+    "MuIFriction",
     "NumericalInstabilityError",
+    "PouliquenForterre",
     "SavageHutter",
     "ShallowGranularFlow",
+    "Voellmy",
 ]

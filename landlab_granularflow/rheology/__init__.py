@@ -10,6 +10,9 @@ import inspect
 
 from .basal import BasalFriction
 from .basal import Coulomb
+from .basal import MuIFriction
+from .basal import PouliquenForterre
+from .basal import Voellmy
 from .earth_pressure import EarthPressure
 from .earth_pressure import Hydraulic
 from .earth_pressure import SavageHutter
@@ -24,7 +27,10 @@ __all__ = [
     "Hungr",
     "Hydraulic",
     "MuI",
+    "MuIFriction",
+    "PouliquenForterre",
     "SavageHutter",
+    "Voellmy",
     "build",
     "savage_hutter_coefficients",
 ]
@@ -53,7 +59,7 @@ def build(choice, base, what, **parameters):
     >>> build("cohesive", BasalFriction, "basal_friction")
     Traceback (most recent call last):
     ...
-    ValueError: unknown basal_friction 'cohesive'; choose one of ['coulomb'] or pass ...
+    ValueError: unknown basal_friction 'cohesive'; choose one of ['coulomb', 'mu_i', ...] or pass ...
     """
     if isinstance(choice, base):
         return choice

@@ -7,8 +7,11 @@ between nodes ``i`` and ``i + n_cols``; face arrays (the face geometry of
 the terrain) have one entry per node and the entries of the last column (x)
 or last row (y) are unused.
 
-Each kernel loops over rows in parallel (``numba.prange``) and allocates
-nothing, so the time loop is free of temporaries. The arithmetic of one face
+Each kernel visits only the active region (see :mod:`.region`): the sweep
+its tiles (a band of rows and a span of columns each), the node-by-node
+kernels its *segments* (one node range per row), in parallel
+(``numba.prange``). Kernels allocate nothing, so the time loop is free of
+temporaries. The arithmetic of one face
 and of one node lives in small inlined functions, shared by both axes, so
 that each numerical step has exactly one implementation.
 
