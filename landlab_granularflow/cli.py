@@ -1,24 +1,87 @@
-"""The ``granularflow`` command line."""
+"""The ``granularflow`` command line.
+
+``granularflow run CONFIG.toml`` runs a configuration (see
+:mod:`landlab_granularflow.runner`), ``granularflow demo`` the bundled one.
+Both show a progress bar on standard error, print a summary and write a
+NetCDF file and PNG maps into ``--output``. Bad input ends the command with
+exit status 2 and one line saying what is wrong.
+"""
 
 import argparse
 import sys
+from pathlib import Path
 
-from .demo import run_demo
+from . import runner
+from .demo import DEMO_CONFIG
+
+#: Exit status for input the command cannot run.
+BAD_INPUT = 2
 
 
-def main(argv=None):
-    """Entry point of ``granularflow``; returns the exit status."""
+class ProgressBar:
+    """A one-line progress bar of simulated time, redrawn in place on a stream."""
+
+    def __init__(self, stream=None, width=30):
+        self._stream = sys.stderr if stream is None else stream
+        self._width = width
+
+    def __call__(self, elapsed, duration):
+        done = min(elapsed / duration, 1.0)
+        filled = round(done * self._width)
+        bar = "#" * filled + "." * (self._width - filled)
+        self._stream.write(f"\r[{bar}] {100 * done:5.1f} %  t = {elapsed:.1f} / {duration:g} s")
+        if done >= 1.0:
+            self._stream.write("\n")
+        self._stream.flush()
+
+    def close(self):
+        """End the line (a run may stop early, at rest)."""
+        self._stream.write("\n")
+        self._stream.flush()
+
+
+def _parser():
     parser = argparse.ArgumentParser(
         prog="granularflow", description="Granular avalanche and landslide runout on a DEM."
     )
     commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("run", help="run a TOML configuration (DEM, release, model)")
+    run.add_argument("config", type=Path, help="the configuration file (.toml)")
+    run.add_argument(
+        "--output", type=Path, default=None, help="output folder (default: next to CONFIG)"
+    )
     demo = commands.add_parser("demo", help="run the bundled release on a synthetic slope")
-    demo.add_argument("--duration", type=float, default=60.0, help="simulated time, s")
+    demo.add_argument(
+        "--output", type=Path, default=Path("granularflow-demo"), help="output folder"
+    )
+    for command in (run, demo):
+        command.add_argument("--duration", type=float, help="simulated time, s (overrides)")
+        command.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+def main(argv=None):
+    """Entry point of ``granularflow``; returns the exit status."""
+    parser = _parser()
     args = parser.parse_args(argv)
-    if args.command == "demo":
-        if not args.duration > 0.0:
-            parser.error(f"--duration must be positive (got {args.duration})")
-        run_demo(args.duration)
+    config_path = DEMO_CONFIG if args.command == "demo" else args.config
+    output = args.output
+    if output is None:
+        output = args.config.parent / f"{args.config.stem}-output"
+    overrides = {} if args.duration is None else {"duration": args.duration}
+    progress = None if args.quiet else ProgressBar()
+    try:
+        config = runner.load_config(config_path, **overrides)
+        summary = runner.run(config, output, progress=progress)
+    except (ValueError, OSError) as error:
+        if progress is not None:
+            progress.close()
+        print(f"granularflow: error: {error}", file=sys.stderr)
+        return BAD_INPUT
+    if progress is not None and summary["simulated_time"] < config.duration:
+        progress.close()
+    for line in runner.format_summary(summary):
+        print(line)
     return 0
 
 

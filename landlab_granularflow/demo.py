@@ -2,16 +2,20 @@
 
 The terrain is a 32 degree slope in a shallow valley that curves into a
 flat runout zone; it ships as ``data/demo_slope.asc`` (ESRI ASCII, 2 m
-cells) and :func:`demo_elevation` regenerates it exactly.
+cells), the release as ``data/demo_release.asc`` (a 2 m thick lens of 30 m
+diameter, bed-normal thickness) and the run as ``data/demo.toml``;
+:func:`demo_dem_text` and :func:`demo_release_text` regenerate the data
+exactly.
 """
 
-import time
 from importlib import resources
 
 import numpy as np
-from landlab.io import esri_ascii
 
-from .component import ShallowGranularFlow
+from . import runner
+
+#: The demo's run configuration (DEM, release, model, output).
+DEMO_CONFIG = resources.files("landlab_granularflow") / "data" / "demo.toml"
 
 #: Shape (rows, columns) and spacing (m) of the demo DEM.
 DEMO_SHAPE = (61, 176)
@@ -71,81 +75,60 @@ def demo_elevation(x, y):
     return slope_to_flat(x, SLOPE_DEGREES, BEND_RADIUS, FLAT_START) + valley
 
 
-def demo_dem_text():
-    """The demo DEM as ESRI ASCII text (pixel centres at the grid's nodes)."""
+def _esri_ascii(values):
+    """ESRI ASCII text of node values on the demo grid (pixel centres at nodes)."""
     n_rows, n_cols = DEMO_SHAPE
-    x = np.arange(n_cols) * DEMO_SPACING
-    y = np.arange(n_rows) * DEMO_SPACING
-    z = demo_elevation(*np.meshgrid(x, y))[::-1]  # ESRI ASCII lists the top row first
     header = (
         f"NCOLS {n_cols}\nNROWS {n_rows}\nXLLCENTER 0.0\nYLLCENTER 0.0\n"
         f"CELLSIZE {DEMO_SPACING}\nNODATA_VALUE -9999\n"
     )
-    rows = "\n".join(" ".join(f"{value:.4f}" for value in row) for row in z)
+    # ESRI ASCII lists the top row first.
+    rows = "\n".join(" ".join(f"{value:.4f}" for value in row) for row in values[::-1])
     return header + rows + "\n"
 
 
-def load_demo_grid():
-    """Read the bundled DEM into a RasterModelGrid with a release on the slope.
+def _demo_coordinates():
+    n_rows, n_cols = DEMO_SHAPE
+    return np.meshgrid(np.arange(n_cols) * DEMO_SPACING, np.arange(n_rows) * DEMO_SPACING)
 
-    The release is a 2 m thick (bed-normal) lens of 30 m diameter centred
-    50 m down the slope; all edges are open.
+
+def demo_dem_text():
+    """The demo DEM as ESRI ASCII text."""
+    return _esri_ascii(demo_elevation(*_demo_coordinates()))
+
+
+def demo_release_text():
+    """The demo release as ESRI ASCII text: bed-normal thickness, m.
+
+    A lens ``2 (1 - r^2 / 15^2)`` m thick centred 50 m down the slope, on the
+    valley axis; zero on the edges of the grid.
     """
-    with resources.files("landlab_granularflow").joinpath("data/demo_slope.asc").open() as dem:
-        grid = esri_ascii.load(dem, name="topographic__elevation")
-    depth = grid.add_zeros("granular_flow__depth", at="node", units="m")
-    core = grid.core_nodes
-    r2 = ((grid.x_of_node[core] - 50.0) ** 2 + (grid.y_of_node[core] - 60.0) ** 2) / 15.0**2
-    depth[core] = np.where(r2 < 1.0, 2.0 * (1.0 - r2), 0.0)
-    return grid
+    x, y = _demo_coordinates()
+    r2 = ((x - 50.0) ** 2 + (y - 60.0) ** 2) / 15.0**2
+    return _esri_ascii(np.where(r2 < 1.0, 2.0 * (1.0 - r2), 0.0))
 
 
-def run_demo(duration=60.0, output=print):
-    """Run the demo release and report runout, peak speed and the volume balance.
+def run_demo(duration=None, output_dir=None, output=print):
+    """Run the demo configuration; print and return its summary.
 
     Parameters
     ----------
     duration : float, optional
-        Simulated time, s.
+        Simulated time, s (default that of ``data/demo.toml``).
+    output_dir : str or os.PathLike, optional
+        Folder for the NetCDF file and the PNG maps; None writes nothing.
     output : callable, optional
         Where the report lines go.
 
     Returns
     -------
     dict
-        ``runout_length`` (m, horizontal, from the top of the release to the
-        toe of the deposit, depth > 0.05 m), ``max_speed`` (m/s), the
-        ``released``, ``final`` and ``outflow`` volumes (m^3) and
-        ``volume_error`` (relative).
+        The summary of :func:`landlab_granularflow.runner.run`.
     """
-    grid = load_demo_grid()
-    flow = ShallowGranularFlow(
-        grid, rheology="savage_hutter", basal_friction_angle=22.0, internal_friction_angle=32.0
-    )
-    depth = grid.at_node["granular_flow__depth"]
-    release_top = grid.x_of_node[depth > 0.0].min()
-    released = flow.total_volume
-    start = time.perf_counter()
-    while flow.elapsed_time < duration:
-        flow.run_one_step(min(5.0, duration - flow.elapsed_time))
-    wall = time.perf_counter() - start
-    deposit = depth > 0.05
-    toe = grid.x_of_node[deposit].max() if deposit.any() else release_top
-    summary = {
-        "runout_length": float(toe - release_top),
-        "max_speed": float(grid.at_node["granular_flow__max_speed"].max()),
-        "released": released,
-        "final": flow.total_volume,
-        "outflow": flow.volume_outflow,
-    }
-    summary["volume_error"] = abs(summary["final"] + summary["outflow"] - released) / released
-    output(f"demo: {duration:g} s of a {released:.1f} m3 release on a {SLOPE_DEGREES:g} deg slope")
-    output(f"  runout length (release top to deposit toe): {summary['runout_length']:.1f} m")
-    output(f"  maximum speed: {summary['max_speed']:.2f} m/s")
-    output(
-        f"  volume: released {released:.3f} m3, on the grid {summary['final']:.3f} m3, "
-        f"left through open edges {summary['outflow']:.3f} m3, "
-        f"balance error {summary['volume_error']:.1e}"
-    )
-    output(f"  {flow.substeps} steps in {wall:.1f} s of wall time")
+    overrides = {} if duration is None else {"duration": duration}
+    config = runner.load_config(DEMO_CONFIG, **overrides)
+    output(f"demo: {config.duration:g} s of a release on a {SLOPE_DEGREES:g} deg slope")
+    summary = runner.run(config, output_dir)
+    for line in runner.format_summary(summary):
+        output(f"  {line}")
     return summary

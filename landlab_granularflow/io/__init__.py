@@ -1,0 +1,40 @@
+"""Reading DEMs and rasters onto Landlab grids, and their georeferencing.
+
+:func:`read_dem` turns an ESRI ASCII, GeoTIFF or NetCDF DEM into a
+:class:`~landlab.RasterModelGrid` (NoData cells closed); :func:`read_raster`
+reads any single-band raster (a thickness map, say) in Landlab's node order;
+:func:`georeference_of` tells where a grid lies (CRS, origin, spacing), the
+CRS being kept in ``grid.at_grid["georeference__crs"]`` (:data:`CRS_FIELD`).
+:class:`Recorder` writes a run to NetCDF, :func:`read_run` and
+:func:`dataset_to_grid` read it back.
+"""
+
+from .dem import Raster
+from .dem import grid_from_raster
+from .dem import read_dem
+from .dem import read_raster
+from .georeference import CRS_FIELD
+from .georeference import Georeference
+from .georeference import georeference_of
+from .georeference import set_crs
+from .netcdf import Recorder
+from .netcdf import dataset_to_grid
+from .netcdf import read_run
+from .netcdf import run_parameters
+from .netcdf import write_run
+
+__all__ = [
+    "CRS_FIELD",
+    "Georeference",
+    "Raster",
+    "Recorder",
+    "dataset_to_grid",
+    "georeference_of",
+    "grid_from_raster",
+    "read_dem",
+    "read_raster",
+    "read_run",
+    "run_parameters",
+    "set_crs",
+    "write_run",
+]

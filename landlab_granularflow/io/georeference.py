@@ -1,0 +1,139 @@
+"""Where a grid lies on the Earth: its coordinate reference system, origin and spacing.
+
+A :class:`~landlab.RasterModelGrid` already knows its origin
+(``xy_of_lower_left``, the centre of node 0) and spacing (``dx``, ``dy``)
+but has no place for a coordinate reference system (CRS). This package keeps
+the CRS as a zero-dimensional string field at the grid,
+``grid.at_grid["georeference__crs"]`` (:data:`CRS_FIELD`), so that it travels
+with the grid through copies, pickles and ``grid.as_dataset()``.
+:func:`georeference_of` gathers the three pieces into a :class:`Georeference`
+for writers (NetCDF, GeoTIFF) and plots.
+
+The CRS string is one that ``pyproj.CRS.from_user_input`` and
+``rasterio.crs.CRS.from_user_input`` accept: ``"EPSG:<code>"`` where the file
+names a code (or matches one exactly), otherwise the WKT found in the file.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Name of the at-grid field that holds the CRS string.
+CRS_FIELD = "georeference__crs"
+
+#: How a WKT string of a geographic (degrees) CRS starts.
+_GEOGRAPHIC_WKT = ("GEOGCS", "GEOGCRS", "GEODCRS", "GEODETICCRS")
+
+
+@dataclass(frozen=True)
+class Georeference:
+    """Georeferencing of a raster whose nodes are pixel centres.
+
+    Attributes
+    ----------
+    crs : str or None
+        Coordinate reference system, ``"EPSG:<code>"`` or WKT; None if unknown.
+    xy_of_lower_left : tuple of float
+        Coordinates of the lower-left (south-west) node, i.e. the centre of
+        the lower-left pixel, in CRS units (m for a projected CRS).
+    xy_spacing : tuple of float
+        Node spacing ``(dx, dy)``, CRS units.
+    shape : tuple of int
+        ``(n_rows, n_cols)``.
+    """
+
+    crs: str | None
+    xy_of_lower_left: tuple[float, float]
+    xy_spacing: tuple[float, float]
+    shape: tuple[int, int]
+
+    @property
+    def x(self):
+        """Node x coordinates of the columns, west to east (1-D ndarray)."""
+        return self.xy_of_lower_left[0] + self.xy_spacing[0] * np.arange(self.shape[1])
+
+    @property
+    def y(self):
+        """Node y coordinates of the rows, south to north (1-D ndarray)."""
+        return self.xy_of_lower_left[1] + self.xy_spacing[1] * np.arange(self.shape[0])
+
+    @property
+    def transform(self):
+        """GDAL geotransform of the north-up raster, top row first.
+
+        ``(dx, 0, west edge, 0, -dy, north edge)``: the six numbers of
+        ``rasterio.Affine(a, b, c, d, e, f)``.
+        """
+        dx, dy = self.xy_spacing
+        west = self.xy_of_lower_left[0] - 0.5 * dx
+        north = self.xy_of_lower_left[1] + (self.shape[0] - 0.5) * dy
+        return (dx, 0.0, west, 0.0, -dy, north)
+
+    @property
+    def is_geographic(self):
+        """True if the CRS is known to be geographic (coordinates in degrees)."""
+        crs = (self.crs or "").lstrip().upper()
+        return crs.startswith(_GEOGRAPHIC_WKT) or crs == "EPSG:4326"
+
+
+def set_crs(grid, crs):
+    """Store (or, with None, remove) the coordinate reference system of a grid.
+
+    Parameters
+    ----------
+    grid : RasterModelGrid
+        The grid.
+    crs : str or None
+        ``"EPSG:<code>"`` or WKT.
+
+    Examples
+    --------
+    >>> from landlab import RasterModelGrid
+    >>> grid = RasterModelGrid((3, 4))
+    >>> set_crs(grid, "EPSG:2056")
+    >>> str(grid.at_grid[CRS_FIELD])
+    'EPSG:2056'
+    >>> set_crs(grid, None)
+    >>> CRS_FIELD in grid.at_grid
+    False
+    """
+    if crs is None:
+        if CRS_FIELD in grid.at_grid:
+            grid.at_grid.pop(CRS_FIELD)
+        return
+    if not isinstance(crs, str) or not crs.strip():
+        raise ValueError(f"crs must be a non-empty WKT or 'EPSG:<code>' string (got {crs!r})")
+    grid.at_grid[CRS_FIELD] = np.array(crs.strip())
+
+
+def georeference_of(grid):
+    """Georeferencing of a raster grid: CRS, lower-left node, spacing and shape.
+
+    Parameters
+    ----------
+    grid : RasterModelGrid
+        A grid, typically from :func:`~landlab_granularflow.io.read_dem`.
+
+    Returns
+    -------
+    Georeference
+        ``crs`` is None where the grid has no :data:`CRS_FIELD`.
+
+    Examples
+    --------
+    >>> from landlab import RasterModelGrid
+    >>> grid = RasterModelGrid((3, 4), xy_spacing=(2.0, 5.0), xy_of_lower_left=(10.0, 20.0))
+    >>> set_crs(grid, "EPSG:32632")
+    >>> ref = georeference_of(grid)
+    >>> ref.crs, ref.xy_of_lower_left, ref.xy_spacing, ref.shape
+    ('EPSG:32632', (10.0, 20.0), (2.0, 5.0), (3, 4))
+    >>> ref.y.tolist(), ref.transform
+    ([20.0, 25.0, 30.0], (2.0, 0.0, 9.0, 0.0, -5.0, 32.5))
+    """
+    crs = str(grid.at_grid[CRS_FIELD]) if CRS_FIELD in grid.at_grid else None
+    return Georeference(
+        crs=crs,
+        xy_of_lower_left=tuple(float(v) for v in grid.xy_of_lower_left),
+        xy_spacing=(float(grid.dx), float(grid.dy)),
+        shape=tuple(int(n) for n in grid.shape),
+    )

@@ -1,0 +1,378 @@
+"""Release areas: masks, rasters, polygons, LandslideProbability; thickness conventions, volumes."""
+
+import json
+
+import numpy as np
+import pytest
+import shapefile
+from landlab import NodeStatus
+from landlab import RasterModelGrid
+from landlab.components import LandslideProbability
+from landlab.io import esri_ascii
+
+from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.io import Raster
+from landlab_granularflow.io import read_dem
+from landlab_granularflow.release import nodes_in_polygon
+from landlab_granularflow.release import place_release
+from landlab_granularflow.release import release_from_landslide_probability
+from landlab_granularflow.release import release_from_mask
+from landlab_granularflow.release import release_from_polygon
+from landlab_granularflow.release import release_from_raster
+from landlab_granularflow.release import slope_cosine
+
+COS30 = np.cos(np.radians(30.0))
+
+
+def plane_30(shape=(7, 9), dx=2.0):
+    """A plane falling towards +x at 30 degrees."""
+    grid = RasterModelGrid(shape, xy_spacing=dx)
+    grid.add_field("topographic__elevation", -np.tan(np.radians(30.0)) * grid.x_of_node)
+    return grid
+
+
+def bumpy(shape=(9, 11), dx=3.0):
+    """A curved, asymmetric DEM with two closed nodes inside."""
+    grid = RasterModelGrid(shape, xy_spacing=dx, xy_of_lower_left=(100.0, 50.0))
+    x, y = grid.x_of_node - 100.0, grid.y_of_node - 50.0
+    z = 0.02 * (x - 12.0) ** 2 + 0.4 * y + 0.01 * x * y - 0.6 * x
+    grid.add_field("topographic__elevation", z)
+    grid.status_at_node[[30, 31]] = NodeStatus.CLOSED
+    return grid
+
+
+def component_volume(grid, **kwargs):
+    return ShallowGranularFlow(grid, **kwargs).total_volume
+
+
+# -- conventions and volumes ---------------------------------------------------
+
+
+def test_cosine_of_the_30_degree_plane():
+    np.testing.assert_allclose(slope_cosine(plane_30()), COS30, rtol=0, atol=1e-14)
+
+
+def test_vertical_thickness_is_multiplied_by_cos30():
+    grid = plane_30()
+    mask = grid.x_of_node < 9.0
+    core = grid.status_at_node == NodeStatus.CORE
+    released = mask & core
+    n = np.count_nonzero(released)
+    assert n == 4 * 5  # x = 2, 4, 6, 8 on 5 core rows
+
+    volume = release_from_mask(grid, mask, 2.0, thickness_is="vertical")
+    depth = grid.at_node["granular_flow__depth"]
+    np.testing.assert_allclose(depth[released], 2.0 * COS30, rtol=1e-14)
+    assert np.all(depth[~released] == 0.0)
+    assert volume == pytest.approx(n * 2.0 * 4.0, rel=1e-14)  # vertical thickness x dA
+    assert volume == pytest.approx(component_volume(grid), rel=1e-12, abs=0)
+
+    volume = release_from_mask(grid, mask, 2.0, thickness_is="bed_normal")
+    np.testing.assert_array_equal(depth[released], 2.0)
+    assert volume == pytest.approx(n * 2.0 / COS30 * 4.0, rel=1e-14)
+    assert volume == pytest.approx(component_volume(grid), rel=1e-12, abs=0)
+
+
+@pytest.mark.parametrize("thickness_is", ["bed_normal", "vertical"])
+def test_volume_equals_total_volume_on_a_curved_dem(thickness_is):
+    grid = bumpy()
+    thickness = 0.5 + (0.1 * np.arange(grid.number_of_nodes)) % 1.7
+    volume = place_release(grid, thickness, thickness_is=thickness_is)
+    assert volume > 0.0
+    assert volume == pytest.approx(component_volume(grid), rel=1e-12, abs=0)
+    cosine = slope_cosine(grid)
+    core = grid.core_nodes
+    assert cosine[core].min() < 0.9  # the test means something: the slope varies
+    if thickness_is == "vertical":
+        assert volume == pytest.approx(thickness[core].sum() * 9.0, rel=1e-12)
+    else:
+        np.testing.assert_array_equal(grid.at_node["granular_flow__depth"][core], thickness[core])
+
+
+def test_reference_plane_mode():
+    grid = RasterModelGrid((5, 8), xy_spacing=1.0)
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    grid.add_zeros("topographic__elevation", at="node")
+    volume = release_from_mask(
+        grid, grid.x_of_node == 2.0, 1.0, thickness_is="vertical", reference_slope=30.0
+    )
+    depth = grid.at_node["granular_flow__depth"]
+    np.testing.assert_allclose(depth[grid.x_of_node == 2.0][1:-1], COS30, rtol=1e-14)
+    assert volume == pytest.approx(3 * COS30, rel=1e-14)
+    kwargs = dict(rheology="hydraulic", basal_friction_angle=20.0, reference_slope=30.0)
+    assert volume == pytest.approx(component_volume(grid, **kwargs), rel=1e-12, abs=0)
+
+
+def test_add_or_replace():
+    grid = bumpy()
+    first = release_from_mask(grid, grid.x_of_node < 115.0, 1.0)
+    second = release_from_mask(grid, grid.y_of_node > 65.0, 0.5, add=True)
+    assert first > 0.0 and second > 0.0
+    assert first + second == pytest.approx(component_volume(grid), rel=1e-12)
+    both = (grid.x_of_node < 115.0) & (grid.y_of_node > 65.0) & (grid.status_at_node == 0)
+    np.testing.assert_allclose(grid.at_node["granular_flow__depth"][both], 1.5, rtol=1e-15)
+
+    third = release_from_mask(grid, grid.y_of_node > 65.0, 0.5)
+    assert third == pytest.approx(second, rel=1e-14)
+    assert third == pytest.approx(component_volume(grid), rel=1e-12)
+    assert np.all(grid.at_node["granular_flow__depth"][grid.y_of_node <= 65.0] == 0.0)
+
+
+def test_only_core_nodes_are_set():
+    grid = bumpy()
+    grid.add_ones("granular_flow__depth", at="node")
+    release_from_mask(grid, np.ones(grid.number_of_nodes, dtype=bool), 2.0)
+    depth = grid.at_node["granular_flow__depth"]
+    core = grid.status_at_node == NodeStatus.CORE
+    assert np.all(depth[core] == 2.0) and np.all(depth[~core] == 0.0)
+    assert np.all(depth[[30, 31]] == 0.0)  # closed nodes inside the grid
+
+
+def test_mask_and_thickness_as_fields_or_2d_arrays():
+    grid = plane_30()
+    grid.add_field("release_zone", (grid.x_of_node < 5.0).astype(float))
+    grid.add_field("release_thickness", 1.0 + 0.1 * grid.y_of_node)
+    volume = release_from_mask(grid, "release_zone", "release_thickness")
+    zone = (grid.x_of_node < 5.0) & (grid.status_at_node == 0)
+    expected = np.sum(1.0 + 0.1 * grid.y_of_node[zone]) / COS30 * 4.0
+    assert volume == pytest.approx(expected, rel=1e-13)
+    again = release_from_mask(grid, (grid.x_of_node < 5.0).reshape(grid.shape), 1.0)
+    assert again == pytest.approx(np.count_nonzero(zone) / COS30 * 4.0, rel=1e-13)
+
+
+def test_bad_inputs_are_named():
+    grid = plane_30()
+    with pytest.raises(ValueError, match="thickness_is must be one of"):
+        release_from_mask(grid, grid.x_of_node < 5.0, 1.0, thickness_is="normal")
+    with pytest.raises(ValueError, match=r"thickness must be finite and >= 0 m .*node 10"):
+        place_release(grid, np.where(np.arange(grid.number_of_nodes) == 10, -1.0, 1.0))
+    with pytest.raises(ValueError, match=r"mask must be .* shape \(63,\) or \(7, 9\)"):
+        release_from_mask(grid, np.ones((9, 7), dtype=bool), 1.0)
+    with pytest.raises(ValueError, match="no at-node field 'soil'"):
+        release_from_mask(grid, grid.x_of_node < 5.0, "soil")
+    with pytest.raises(ValueError, match="reference_slope must be an angle"):
+        place_release(grid, 1.0, reference_slope=90.0)
+
+
+# -- rasters -------------------------------------------------------------------
+
+
+def test_thickness_raster_file_with_nodata(tmp_path):
+    grid = plane_30(shape=(6, 8))
+    thickness = grid.add_zeros("thickness", at="node")
+    thickness[:] = np.where(grid.x_of_node < 7.0, 1.5, -9999.0)
+    (tmp_path / "thickness.asc").write_text(
+        esri_ascii.dump(grid, name="thickness", nodata_value=-9999)
+    )
+    volume = release_from_raster(grid, tmp_path / "thickness.asc", thickness_is="vertical")
+    zone = (grid.x_of_node < 7.0) & (grid.status_at_node == NodeStatus.CORE)
+    assert volume == pytest.approx(np.count_nonzero(zone) * 1.5 * 4.0, rel=1e-13)
+    depth = grid.at_node["granular_flow__depth"]
+    np.testing.assert_allclose(depth[zone], 1.5 * COS30, rtol=1e-14)
+    assert np.all(depth[~zone] == 0.0)
+    assert volume == pytest.approx(component_volume(grid), rel=1e-12)
+
+
+def test_thickness_geotiff_on_a_geotiff_dem(tmp_path):
+    rasterio = pytest.importorskip("rasterio")
+    from rasterio.transform import Affine
+
+    z = np.add.outer(np.arange(6.0)[::-1], 0.5 * np.arange(8.0)) * 10.0  # top row first
+    h = np.zeros_like(z)
+    h[2:4, 3:6] = 2.0  # rows 2-3 from the north = rows 2-3 from the south on 6 rows
+    h[1, 1] = 5.0  # row 4 from the south
+    transform = Affine(5.0, 0.0, 2.6e6, 0.0, -5.0, 1.2e6)
+    profile = dict(driver="GTiff", height=6, width=8, count=1, dtype="float64",
+                   crs="EPSG:2056", transform=transform)  # fmt: skip
+    for name, values in (("dem.tif", z), ("h.tif", h)):
+        with rasterio.open(tmp_path / name, "w", **profile) as dst:
+            dst.write(values, 1)
+    grid = read_dem(tmp_path / "dem.tif")
+    volume = release_from_raster(grid, tmp_path / "h.tif")
+    depth = grid.at_node["granular_flow__depth"].reshape(grid.shape)
+    assert depth[4, 1] == 5.0 and np.count_nonzero(depth) == 7
+    assert volume == pytest.approx(component_volume(grid), rel=1e-12)
+    cosine = slope_cosine(grid)
+    assert volume == pytest.approx(np.sum(depth.ravel() / cosine) * 25.0, rel=1e-12)
+
+
+def test_mismatched_raster_is_refused(tmp_path):
+    grid = plane_30()
+    other = Raster(np.ones(grid.shape), (1.0, 0.0), (2.0, 2.0))
+    with pytest.raises(ValueError, match="thickness raster does not match the grid: lower-left"):
+        release_from_raster(grid, other)
+    with pytest.raises(ValueError, match="thickness raster must be .* shape"):
+        release_from_raster(grid, np.ones((3, 3)))
+    coarse = RasterModelGrid((7, 9), xy_spacing=4.0)
+    coarse.add_ones("thickness", at="node")
+    (tmp_path / "coarse.asc").write_text(esri_ascii.dump(coarse, name="thickness"))
+    with pytest.raises(ValueError, match=r"coarse.asc' does not match the grid: spacing"):
+        release_from_raster(grid, tmp_path / "coarse.asc")
+
+
+def test_raster_array_in_landlab_order():
+    grid = plane_30()
+    h = np.full(grid.shape, np.nan)
+    h[1, 1:3] = 1.0  # row 1 is the southern core row
+    release_from_raster(grid, h)
+    depth = grid.at_node["granular_flow__depth"]
+    assert set(np.flatnonzero(depth)) == {grid.nodes[1, 1], grid.nodes[1, 2]}
+
+
+# -- polygons ------------------------------------------------------------------
+
+
+def circle(radius, centre, n=720, clockwise=False):
+    angles = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    if clockwise:
+        angles = angles[::-1]
+    return np.column_stack(
+        (centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles))
+    )
+
+
+def test_annulus_area_within_one_cell_row():
+    dx = 1.0
+    grid = RasterModelGrid((81, 81), xy_spacing=dx)
+    grid.add_zeros("topographic__elevation", at="node")
+    centre, outer, inner = (40.3, 39.8), 30.0, 12.0
+    volume = release_from_polygon(
+        grid, circle(outer, centre), 1.0, holes=[circle(inner, centre, clockwise=True)]
+    )
+    area = np.pi * (outer**2 - inner**2)
+    perimeter = 2.0 * np.pi * (outer + inner)
+    assert abs(volume - area) <= perimeter * dx  # 1 m thick: volume = released area
+    assert abs(volume - area) / area < 0.01
+    depth = grid.at_node["granular_flow__depth"]
+    r = np.hypot(grid.x_of_node - centre[0], grid.y_of_node - centre[1])
+    assert np.all(depth[r < inner - 0.01] == 0.0)  # the hole is empty
+    assert np.all(depth[(r > inner + 0.01) & (r < outer - 0.01)] == 1.0)
+    assert np.all(depth[r > outer + 0.01] == 0.0)
+
+
+def square(x0, y0, size):
+    return [(x0, y0), (x0 + size, y0), (x0 + size, y0 + size), (x0, y0 + size), (x0, y0)]
+
+
+def test_geojson_multipolygon_with_a_hole(tmp_path):
+    grid = RasterModelGrid((20, 20))
+    grid.add_zeros("topographic__elevation", at="node")
+    # Edges on half-integers: no node on an edge, so counts are exact.
+    with_hole = [square(0.5, 0.5, 8.0), square(2.5, 2.5, 3.0)[::-1]]  # 64 - 9 nodes
+    plain = [square(10.5, 10.5, 4.0)]  # 16 nodes
+    collection = {
+        "type": "FeatureCollection",
+        "features": [
+            {
+                "type": "Feature",
+                "properties": {"name": "release"},
+                "geometry": {"type": "MultiPolygon", "coordinates": [with_hole, plain]},
+            }
+        ],
+    }
+    (tmp_path / "release.geojson").write_text(json.dumps(collection))
+    volume = release_from_polygon(grid, tmp_path / "release.geojson", 2.0)
+    assert volume == pytest.approx(2.0 * (64 - 9 + 16), rel=1e-14)
+    assert grid.at_node["granular_flow__depth"][grid.nodes[4, 4]] == 0.0  # in the hole
+    inside = nodes_in_polygon(grid, collection["features"][0]["geometry"])
+    assert np.count_nonzero(inside) == 64 - 9 + 16
+
+
+def test_shapefile_with_a_hole(tmp_path):
+    grid = RasterModelGrid((20, 20), xy_spacing=2.0, xy_of_lower_left=(1000.0, 2000.0))
+    grid.add_zeros("topographic__elevation", at="node")
+    outer = [
+        (1001.0, 2001.0),
+        (1001.0, 2021.0),
+        (1021.0, 2021.0),
+        (1021.0, 2001.0),
+        (1001.0, 2001.0),
+    ]
+    hole = [
+        (1005.0, 2005.0),
+        (1013.0, 2005.0),
+        (1013.0, 2013.0),
+        (1005.0, 2013.0),
+        (1005.0, 2005.0),
+    ]
+    files = {part: open(tmp_path / f"release.{part}", "wb") for part in ("shp", "shx", "dbf")}
+    # File objects: pyshp 3.1 leaves a file open when it is given a path to write.
+    with shapefile.Writer(**files, shapeType=shapefile.POLYGON) as shp:
+        shp.field("name", "C")
+        shp.poly([outer, hole])  # outer ring clockwise, hole counter-clockwise
+        shp.record("scar")
+    for stream in files.values():
+        stream.close()
+    volume = release_from_polygon(grid, tmp_path / "release.shp", 1.0)
+    # Nodes at 1002, 1004, ..., 1020 in x and y: 10 x 10 in the ring, 4 x 4 in the hole.
+    assert volume == pytest.approx((100 - 16) * 4.0, rel=1e-14)
+
+
+def test_polygon_errors(tmp_path):
+    grid = plane_30()
+    with pytest.raises(ValueError, match="contains no core node .* coordinate reference system"):
+        release_from_polygon(grid, square(500.0, 500.0, 10.0), 1.0)
+    with pytest.raises(ValueError, match="GeoJSON Polygon or MultiPolygon"):
+        release_from_polygon(grid, {"type": "Point", "coordinates": [1.0, 1.0]}, 1.0)
+    with pytest.raises(ValueError, match="at least 3 .x, y. vertices"):
+        release_from_polygon(grid, [(0.0, 0.0), (1.0, 1.0)], 1.0)
+    (tmp_path / "area.kml").write_text("<kml/>")
+    with pytest.raises(ValueError, match="GeoJSON .* or a shapefile"):
+        release_from_polygon(grid, tmp_path / "area.kml", 1.0)
+
+
+# -- LandslideProbability ------------------------------------------------------
+
+
+def landslide_grid():
+    """A steep (40 degree) upper slope above a gentle (5 degree) lower one, with soil inputs."""
+    grid = RasterModelGrid((6, 10), xy_spacing=5.0)
+    x = grid.x_of_node
+    steep, gentle = np.tan(np.radians(40.0)), np.tan(np.radians(5.0))
+    z = np.where(x < 20.0, steep * (20.0 - x), 0.0) + gentle * (45.0 - x)
+    grid.add_field("topographic__elevation", z)
+    n = grid.number_of_nodes
+    grid.add_field("topographic__slope", np.where(x < 20.0, steep + gentle, gentle))
+    grid.add_full("topographic__specific_contributing_area", 30.0, at="node")
+    grid.add_full("soil__transmissivity", 10.0, at="node")
+    grid.add_full("soil__saturated_hydraulic_conductivity", 5.0, at="node")
+    grid.add_full("soil__mode_total_cohesion", 10.0, at="node")
+    grid.add_full("soil__minimum_total_cohesion", 5.0, at="node")
+    grid.add_full("soil__maximum_total_cohesion", 15.0, at="node")
+    grid.add_full("soil__internal_friction_angle", 30.0, at="node")
+    grid.add_full("soil__density", 2000.0, at="node")
+    grid.add_field("soil__thickness", 1.0 + 0.01 * np.arange(n))
+    return grid
+
+
+def test_release_from_landslide_probability():
+    grid = landslide_grid()
+    LandslideProbability(grid, number_of_iterations=50, seed=7).calculate_landslide_probability()
+    probability = grid.at_node["landslide__probability_of_failure"]
+    core = grid.status_at_node == NodeStatus.CORE
+    steep = core & (grid.x_of_node < 15.0)  # nodes on the 40 degree part
+    assert np.all(probability[steep] == 1.0)
+    assert np.all(probability[core & (grid.x_of_node > 25.0)] == 0.0)
+
+    volume = release_from_landslide_probability(grid, threshold=0.5)
+    failed = core & (probability >= 0.5)
+    depth = grid.at_node["granular_flow__depth"]
+    soil = grid.at_node["soil__thickness"]
+    np.testing.assert_array_equal(depth[failed], soil[failed])  # bed-normal by default
+    assert np.all(depth[~failed] == 0.0)
+    assert volume == pytest.approx(np.sum(soil[failed] / slope_cosine(grid)[failed]) * 25.0)
+    assert volume == pytest.approx(component_volume(grid), rel=1e-12)
+
+    vertical = release_from_landslide_probability(grid, threshold=0.5, thickness_is="vertical")
+    assert vertical == pytest.approx(np.sum(soil[failed]) * 25.0, rel=1e-12)
+
+
+def test_landslide_probability_errors_and_empty_release():
+    grid = landslide_grid()
+    with pytest.raises(ValueError, match="calculate_landslide_probability"):
+        release_from_landslide_probability(grid)
+    grid.add_zeros("landslide__probability_of_failure", at="node")
+    with pytest.raises(ValueError, match=r"threshold must be a probability in \(0, 1\]"):
+        release_from_landslide_probability(grid, threshold=0.0)
+    assert release_from_landslide_probability(grid, threshold=0.1) == 0.0
+    assert np.all(grid.at_node["granular_flow__depth"] == 0.0)
