@@ -6,9 +6,12 @@ the fields in place.
 """
 
 import math
+import os
 import warnings
+from pathlib import Path
 
 import numpy as np
+import xarray as xr
 from landlab import Component
 from landlab import NodeStatus
 from landlab import RasterModelGrid
@@ -26,6 +29,7 @@ from .solver import OPEN
 from .solver import WALL
 from .solver import FiniteVolumeSolver
 from .solver import HazardPeaks
+from .solver import NumericalInstabilityError
 from .solver.region import every_node
 from .solver.scheme import looped_partners
 
@@ -34,6 +38,17 @@ FILM_FRACTION = 5e-4
 #: Film thickness used while the grid holds no material yet, m.
 FALLBACK_FILM_THICKNESS = 1e-6
 #: Fields that carry the flow state between calls of ``run_one_step``.
+#: Added to the runaway speed limit, m/s (see ``_load_state``).
+SPEED_MARGIN = 10.0
+
+#: The hazard maps, in the order of HazardPeaks.
+PEAK_FIELDS = tuple(
+    f"granular_flow__{name}"
+    for name in ("max_depth", "max_speed", "max_pressure", "max_momentum_flux", "arrival_time")
+)
+#: The solver arrays of a checkpoint (see ShallowGranularFlow.write_checkpoint).
+CHECKPOINT_STATE = ("thickness", "qx", "qy", "u", "v", "kx", "ky")
+
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
 
 
@@ -367,16 +382,7 @@ class ShallowGranularFlow(Component):
         self._synced = False
         self._store_everything = True
         self._peaks = HazardPeaks(
-            *(
-                grid.at_node[f"granular_flow__{name}"]
-                for name in (
-                    "max_depth",
-                    "max_speed",
-                    "max_pressure",
-                    "max_momentum_flux",
-                    "arrival_time",
-                )
-            ),
+            *(grid.at_node[name] for name in PEAK_FIELDS),
             density=self._density,
             arrival_depth=self._arrival_depth,
         )
@@ -479,11 +485,123 @@ class ShallowGranularFlow(Component):
         self._peaks.update(self._time, self._solver)
         if dt == 0.0:
             return
-        steps, outflow, last = self._solver.advance(dt, start_time=self._time, peaks=self._peaks)
+        try:
+            steps, outflow, last = self._solver.advance(
+                dt, start_time=self._time, peaks=self._peaks
+            )
+        except NumericalInstabilityError as error:
+            # The fields still hold the state at the start of the call; the
+            # next call starts from them, not from the broken solver state.
+            self._synced = False
+            x, y = self._grid.x_of_node[error.node], self._grid.y_of_node[error.node]
+            raise NumericalInstabilityError(
+                f"{error} (x = {x:g} m, y = {y:g} m); the fields keep the state at "
+                f"t = {self._time:g} s",
+                error.time,
+                error.node,
+            ) from None
         self._time += dt
         self._outflow += outflow
         self._last_step = last
         self._steps += steps
+        self._store_state()
+
+    # -- checkpoints --------------------------------------------------------
+
+    def write_checkpoint(self, path):
+        """Write everything a restart needs to a NetCDF file.
+
+        The solver's exact state (not the rounded fields), the hazard maps,
+        the clock and the counters. The file is written under a temporary
+        name and renamed, so an interrupted write never leaves a broken
+        checkpoint behind.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The checkpoint file.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> from landlab import RasterModelGrid
+        >>> grid = RasterModelGrid((5, 8), xy_spacing=1.0)
+        >>> _ = grid.add_field("topographic__elevation", -0.6 * grid.x_of_node, at="node")
+        >>> h = grid.add_zeros("granular_flow__depth", at="node")
+        >>> h[grid.core_nodes[:4]] = 0.5
+        >>> flow = ShallowGranularFlow(grid)
+        >>> flow.run_one_step(0.5)
+        >>> with tempfile.TemporaryDirectory() as folder:
+        ...     path = pathlib.Path(folder) / "checkpoint.nc"
+        ...     flow.write_checkpoint(path)
+        ...     again = ShallowGranularFlow(grid)
+        ...     again.read_checkpoint(path)
+        >>> again.elapsed_time, again.substeps == flow.substeps
+        (0.5, True)
+        """
+        self._prepare()
+        solver = self._solver
+        state = {name: ("node", values) for name, values in solver.checkpoint().items()}
+        maps = {name: ("node", self._grid.at_node[name].copy()) for name in PEAK_FIELDS}
+        elevation = ("node", self._grid.at_node["topographic__elevation"].copy())
+        dataset = xr.Dataset(
+            {**state, **maps, "topographic__elevation": elevation},
+            attrs={
+                "checkpoint_of": "ShallowGranularFlow",
+                "shape": list(self._grid.shape),
+                "elapsed_time": self._time,
+                "volume_outflow": self._outflow,
+                "last_substep": self._last_step,
+                "substeps": self._steps,
+                "film_thickness": self._film if self._film is not None else -1.0,
+            },
+        )
+        path = Path(path)
+        partial = path.with_name(path.name + ".partial")
+        dataset.to_netcdf(partial)
+        os.replace(partial, path)
+
+    def read_checkpoint(self, path):
+        """Continue from a checkpoint of :meth:`write_checkpoint`.
+
+        The component must have been made with the same parameters on a
+        grid of the same shape and DEM; the run then goes on exactly as if
+        it had never stopped. The fields are overwritten with the
+        checkpoint's state and maps.
+
+        Raises
+        ------
+        ValueError
+            If the file is not a checkpoint of this component's grid.
+        """
+        with xr.open_dataset(path) as opened:
+            checkpoint = opened.load()
+        grid = self._grid
+        if checkpoint.attrs.get("checkpoint_of") != "ShallowGranularFlow":
+            raise ValueError(f"{str(path)!r} is not a ShallowGranularFlow checkpoint")
+        if tuple(np.atleast_1d(checkpoint.attrs["shape"])) != grid.shape:
+            raise ValueError(
+                f"checkpoint {str(path)!r} is of a {tuple(checkpoint.attrs['shape'])} grid, "
+                f"this one is {grid.shape}"
+            )
+        if count_differences(
+            checkpoint["topographic__elevation"].values, grid.at_node["topographic__elevation"]
+        ):
+            raise ValueError(f"checkpoint {str(path)!r} was written on another DEM")
+        self._prepare()
+        self._solver.restore({name: checkpoint[name].values for name in CHECKPOINT_STATE})
+        for name in PEAK_FIELDS:
+            grid.at_node[name][:] = checkpoint[name].values
+        attrs = checkpoint.attrs
+        self._time = float(attrs["elapsed_time"])
+        self._outflow = float(attrs["volume_outflow"])
+        self._last_step = float(attrs["last_substep"])
+        self._steps = int(attrs["substeps"])
+        film = float(attrs["film_thickness"])
+        if film > 0.0:
+            self._film = film
+            self._solver.film_thickness = film
+        self._store_everything = True
         self._store_state()
 
     # -- fields <-> solver ------------------------------------------------
@@ -533,6 +651,10 @@ class ShallowGranularFlow(Component):
         seen = self._geometry_key
         if seen is None or seen[0] != grid.bc_set_code or count_differences(seen[1], z):
             kind = self._node_kind()
+            _check_at_nodes(
+                z, np.isfinite(z) | (kind.ravel() == WALL), "topographic__elevation",
+                "finite where the node is not closed (close NoData nodes; read_dem does)",
+            )  # fmt: skip
             terrain = self._build_terrain(kind)
             if self._solver is None:
                 self._solver = FiniteVolumeSolver(
@@ -553,7 +675,18 @@ class ShallowGranularFlow(Component):
                 self._solver.set_geometry(kind, terrain)
             self._geometry_key = (grid.bc_set_code, z.copy())
             self._synced = False
+            self._relief = self._drop_height(kind)
         self._load_state()
+
+    def _drop_height(self, kind):
+        """Largest fall (m) the terrain offers: the relief of the bed and, on a
+        reference plane, the drop of the plane across the grid."""
+        z = self._grid.at_node["topographic__elevation"].reshape(self._grid.shape)
+        relief = float(np.ptp(z[kind != WALL])) if np.any(kind != WALL) else 0.0
+        if self._reference_slope is not None:
+            length = np.hypot(*(np.ptp(c) for c in (self._grid.x_of_node, self._grid.y_of_node)))
+            relief += float(length * np.sin(np.radians(self._reference_slope)))
+        return relief
 
     def _load_state(self):
         """Load depth and velocity into the solver unless they are as last written.
@@ -570,11 +703,11 @@ class ShallowGranularFlow(Component):
         ):
             return
         depth = fields[0]
-        if not np.all(np.isfinite(depth)) or np.any(depth < 0.0):
-            bad = np.flatnonzero(~(depth >= 0.0))[0]
-            raise ValueError(
-                f"granular_flow__depth must be finite and >= 0 (node {bad}: {depth[bad]!r})"
-            )
+        _check_at_nodes(
+            depth, np.isfinite(depth) & (depth >= 0.0), STATE_FIELDS[0], "finite and >= 0 m"
+        )
+        for name, velocity in zip(STATE_FIELDS[1:], fields[1:], strict=True):
+            _check_at_nodes(velocity, np.isfinite(velocity), name, "finite (m/s)")
         kind = self._solver.kind
         # Looped nodes show copies of the cells they stand for; they are not read.
         outside = (depth > 0.0) & (kind != ACTIVE) & (kind != LOOPED)
@@ -590,6 +723,10 @@ class ShallowGranularFlow(Component):
         if self._film is None and depth.max() > 0.0:
             self._film = FILM_FRACTION * float(depth.max())
             self._solver.film_thickness = self._film
+        # No flow can be faster than a fall through the whole relief: a wave
+        # well beyond it is a runaway of the numerics.
+        fall = self._relief + float(depth.max())
+        self._solver.speed_limit = 2.0 * math.sqrt(2.0 * self._gravity * fall) + SPEED_MARGIN
         self._solver.set_state(depth / self._solver.terrain.cosine, fields[1], fields[2])
         self._store_everything = True
 
@@ -603,3 +740,14 @@ class ShallowGranularFlow(Component):
         write_state(touched, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v)
         self._store_everything = False
         self._synced = True
+
+
+def _check_at_nodes(values, valid, name, requirement):
+    """Raise a ValueError naming the first node where ``valid`` is False."""
+    if not np.all(valid):
+        node = int(np.flatnonzero(~valid)[0])
+        count = int(np.count_nonzero(~valid))
+        raise ValueError(
+            f"{name} must be {requirement}: {count} node(s) are not, the first is node "
+            f"{node} ({values[node]!r})"
+        )

@@ -43,7 +43,21 @@ from .region import fill_segments
 
 
 class NumericalInstabilityError(RuntimeError):
-    """The state became non-finite; carries the time at which it happened."""
+    """The state became non-finite or ran away; the message says when, where and what.
+
+    Attributes
+    ----------
+    time : float
+        Time of the state that failed, s.
+    node : int
+        The node where it failed first (a non-finite value, else the
+        fastest wave).
+    """
+
+    def __init__(self, message, time, node):
+        super().__init__(message)
+        self.time = time
+        self.node = node
 
 
 class FiniteVolumeSolver:
@@ -78,6 +92,9 @@ class FiniteVolumeSolver:
     centripetal_friction : bool
         Include the centripetal acceleration ``c kappa`` in the basal normal
         load.
+    speed_limit : float, optional
+        Wave speed (m/s) above which the state counts as run away and the
+        solver stops with :class:`NumericalInstabilityError`; default none.
     active_region : bool, optional
         Advance only the tiles near material (default); False sweeps the
         whole raster every step, with the same results. Rasters with looped
@@ -102,6 +119,7 @@ class FiniteVolumeSolver:
         pressure_form,
         hydrostatic_reconstruction,
         centripetal_friction,
+        speed_limit=math.inf,
         active_region=True,
         dtype=np.float64,
     ):
@@ -114,6 +132,7 @@ class FiniteVolumeSolver:
         self.earth_pressure = earth_pressure
         self.basal_friction = basal_friction
         self.cfl = cfl
+        self.speed_limit = float(speed_limit)
         self.film_thickness = film_thickness
         self._seed_form = {"seed": True, "conservative": False}[pressure_form]
         self._well_balanced = bool(hydrostatic_reconstruction)
@@ -254,6 +273,28 @@ class FiniteVolumeSolver:
         self._find_region(everywhere=True)
         self._update_velocity(self.thickness, self.qx, self.qy)
 
+    def checkpoint(self):
+        """The exact state, for a restart: a dict of arrays (copies).
+
+        ``thickness``, ``qx``, ``qy``, ``u``, ``v`` and the earth-pressure
+        coefficients ``kx``, ``ky`` (a history for closures that carry one).
+        """
+        names = ("thickness", "qx", "qy", "u", "v")
+        state = {name: getattr(self, name).copy() for name in names}
+        return {**state, "kx": self._kx.copy(), "ky": self._ky.copy()}
+
+    def restore(self, checkpoint):
+        """Continue from a :meth:`checkpoint` of a solver of the same raster."""
+        for name in ("thickness", "qx", "qy", "u", "v"):
+            np.copyto(getattr(self, name), checkpoint[name])
+        np.copyto(self._kx, checkpoint["kx"])
+        np.copyto(self._ky, checkpoint["ky"])
+        # The other state arrays are scratch of a step; the region is found
+        # afresh (it does not change the results).
+        for stage in self._stage_state:
+            stage.fill(0.0)
+        self._find_region(everywhere=True)
+
     def _find_region(self, everywhere=False):
         self._region.find(
             self.thickness, self._dry_outside, self._static, everywhere=everywhere
@@ -271,7 +312,7 @@ class FiniteVolumeSolver:
         self._update_velocity(*state)
         self._coefficients(state)
         self._sweep(state, 0.0, update=False, lock=False)
-        return self._cfl_step(math.inf)
+        return self._cfl_step(math.inf, math.nan)
 
     def advance(self, duration, *, start_time=0.0, peaks=None):
         """Advance the state by exactly ``duration`` seconds.
@@ -398,11 +439,11 @@ class FiniteVolumeSolver:
             self._band_outflow, self._prediction,
         )  # fmt: skip
 
-    def _cfl_step(self, remaining):
+    def _cfl_step(self, remaining, time):
         fastest = self._band_speed.max(axis=0)
         rate = fastest[0] / self._dx + fastest[1] / self._dy
-        if not math.isfinite(rate):
-            raise NumericalInstabilityError("non-finite wave speed in the flow state")
+        if not math.isfinite(rate) or fastest.max() > self.speed_limit:
+            raise self._instability(time, fastest.max())
         if rate <= 0.0:
             return remaining
         return min(self.cfl / rate, remaining)
@@ -425,10 +466,7 @@ class FiniteVolumeSolver:
         self._coefficients(state)
         if dt is None:
             self._sweep(state, 0.0, update=False, lock=False)
-            try:
-                dt = self._cfl_step(remaining)
-            except NumericalInstabilityError as error:
-                raise NumericalInstabilityError(f"{error} at t = {time:.6g} s") from None
+            dt = self._cfl_step(remaining, time)
         self._predict(state, dt, lock=False)
         if resting:
             self._static_count = kernels.mark_static(
@@ -444,6 +482,25 @@ class FiniteVolumeSolver:
         # The lock never closes a face to an open node: the outflow is the
         # same with or without it.
         return dt, float(self._band_outflow.sum())
+
+    def _instability(self, time, fastest):
+        """The error for a state that is not finite or runs away, with where and what."""
+        state = np.stack([self.thickness, self.u, self.v])
+        broken = ~np.all(np.isfinite(state), axis=0)
+        if np.any(broken):
+            node = int(np.flatnonzero(broken)[0])
+            what = "a non-finite state"
+        else:
+            node = int(np.argmax(np.hypot(self.u, self.v)))
+            what = f"a wave speed of {fastest:.4g} m/s, above the limit of {self.speed_limit:.4g}"
+        row, col = divmod(node, self._n_cols)
+        h, u, v = (float(a[node]) for a in state)
+        return NumericalInstabilityError(
+            f"numerical instability at t = {time:.6g} s: {what} at node {node} (row {row}, "
+            f"column {col}): H = {h:.6g} m, u = {u:.6g} m/s, v = {v:.6g} m/s",
+            time,
+            node,
+        )
 
     def _predict(self, state, dt, lock):
         """Node update and friction factor."""
