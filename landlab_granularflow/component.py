@@ -407,6 +407,14 @@ class ShallowGranularFlow(Component):
         return self._vertical_thickness()
 
     @property
+    def earth_pressure_coefficients(self):
+        """``(K_x, K_y)`` at nodes as the last stage used them (read-only arrays).
+
+        Meaningful where there is material; None before the first step.
+        """
+        return None if self._solver is None else self._solver.earth_pressure_coefficients
+
+    @property
     def volume_outflow(self):
         """Volume that has left through open boundaries, m^3."""
         return self._outflow

@@ -19,6 +19,7 @@ from .earth_pressure import SavageHutter
 from .earth_pressure import savage_hutter_coefficients
 from .hungr import Hungr
 from .mu_i import MuI
+from .mu_i import mu_i_coefficient_range
 
 __all__ = [
     "BasalFriction",
@@ -32,6 +33,7 @@ __all__ = [
     "SavageHutter",
     "Voellmy",
     "build",
+    "mu_i_coefficient_range",
     "savage_hutter_coefficients",
 ]
 
