@@ -38,8 +38,9 @@ FILM_FRACTION = 5e-4
 #: Film thickness used while the grid holds no material yet, m.
 FALLBACK_FILM_THICKNESS = 1e-6
 #: Fields that carry the flow state between calls of ``run_one_step``.
-#: Added to the runaway speed limit, m/s (see ``_load_state``).
-SPEED_MARGIN = 10.0
+#: Lowest runaway speed limit, m/s (see ``_load_state``): thin films at
+#: the sharp edges of a fresh release can flash past 100 m/s for a moment.
+SPEED_FLOOR = 1000.0
 
 #: The hazard maps, in the order of HazardPeaks.
 PEAK_FIELDS = tuple(
@@ -306,7 +307,8 @@ class ShallowGranularFlow(Component):
             Thickness below which material counts as a dry film, m; default
             5e-4 times the thickest release, fixed at the first step.
         arrival_depth : float, optional
-            Depth that defines the arrival time, m.
+            Depth that defines the arrival time, m; the peak speed, pressure
+            and momentum flux count only material deeper than this.
         active_region : bool, optional
             Advance only the tiles of the grid near material (default), so
             that the cost of a step grows with the flowing area rather than
@@ -732,9 +734,11 @@ class ShallowGranularFlow(Component):
             self._film = FILM_FRACTION * float(depth.max())
             self._solver.film_thickness = self._film
         # No flow can be faster than a fall through the whole relief: a wave
-        # well beyond it is a runaway of the numerics.
+        # ten times that fast (and faster than the floor) is a runaway of
+        # the numerics, not a transient of the thinnest films.
         fall = self._relief + float(depth.max())
-        self._solver.speed_limit = 2.0 * math.sqrt(2.0 * self._gravity * fall) + SPEED_MARGIN
+        fall_speed = math.sqrt(2.0 * self._gravity * fall)
+        self._solver.speed_limit = max(10.0 * fall_speed, SPEED_FLOOR)
         self._solver.set_state(depth / self._solver.terrain.cosine, fields[1], fields[2])
         self._store_everything = True
 

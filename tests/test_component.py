@@ -164,9 +164,13 @@ def test_hazard_maps():
         u = grid.at_node["granular_flow__x_velocity"]
         v = grid.at_node["granular_flow__y_velocity"]
         slope = 0.6  # the 3-D speed includes the vertical component u * slope
-        speeds.append(np.sqrt(u**2 + v**2 + (u * slope) ** 2))
+        deep = grid.at_node["granular_flow__depth"] > 0.01  # the arrival depth
+        speeds.append(np.where(deep, np.sqrt(u**2 + v**2 + (u * slope) ** 2), 0.0))
     peak = np.max(speeds, axis=0)
     assert np.all(grid.at_node["granular_flow__max_speed"] >= peak - 1e-12)
+    # Films never deeper than the arrival depth have no peak speed.
+    never_deep = grid.at_node["granular_flow__max_depth"] <= 0.01
+    assert np.any(never_deep) and np.all(grid.at_node["granular_flow__max_speed"][never_deep] == 0.0)
     np.testing.assert_allclose(
         grid.at_node["granular_flow__max_pressure"],
         1800.0 * grid.at_node["granular_flow__max_speed"] ** 2,

@@ -72,7 +72,7 @@ def test_a_runaway_is_stopped_with_where_and_what():
     flow = ShallowGranularFlow(grid)
     flow.run_one_step(1.0)
     node = int(np.argmax(grid.at_node["granular_flow__depth"]))
-    grid.at_node["granular_flow__x_velocity"][node] = 5.0e3  # a driver's mistake
+    grid.at_node["granular_flow__x_velocity"][node] = 5.0e4  # a driver's mistake
     before = {name: grid.at_node[name].copy() for name in FIELDS}
     with pytest.raises(NumericalInstabilityError, match=rf"node {node} .*x = ") as caught:
         flow.run_one_step(1.0)

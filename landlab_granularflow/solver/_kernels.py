@@ -849,7 +849,13 @@ def update_peaks(
     segments, time, thickness, u, v, terrain, kind, density, arrival_depth,
     max_depth, max_speed, max_pressure, max_momentum_flux, arrival_time,
 ):  # fmt: skip
-    """Running hazard maps at the segments' nodes (bed-normal depth h = c H)."""
+    """Running hazard maps at the segments' nodes (bed-normal depth h = c H).
+
+    The speed, pressure and momentum-flux maps count only material deeper
+    than ``arrival_depth``: thinner films carry no hazard, and their
+    desingularised velocities (a numerical device) can flash to hundreds of
+    m/s at the sharp edge of a fresh release.
+    """
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
         for i in range(first, stop):
@@ -859,7 +865,7 @@ def update_peaks(
             ui = u[i]
             vi = v[i]
             w = ui * terrain[SLOPE_X, i] + vi * terrain[SLOPE_Y, i]
-            speed2 = ui * ui + vi * vi + w * w
+            speed2 = ui * ui + vi * vi + w * w if depth > arrival_depth else 0.0
             max_depth[i] = max(max_depth[i], depth)
             max_speed[i] = max(max_speed[i], math.sqrt(speed2))
             max_pressure[i] = max(max_pressure[i], density * speed2)

@@ -26,7 +26,8 @@ class HazardPeaks:
     density : float
         Bulk density, kg/m^3.
     arrival_depth : float
-        Depth threshold of the arrival time, m.
+        Depth threshold of the arrival time, m; the speed, pressure and
+        momentum-flux maps count only material deeper than this.
     """
 
     max_depth: np.ndarray
