@@ -3,8 +3,12 @@
 ``granularflow run CONFIG.toml`` runs a configuration (see
 :mod:`landlab_granularflow.runner`), ``granularflow demo`` the bundled one.
 Both show a progress bar on standard error, print a summary and write a
-NetCDF file and PNG maps into ``--output``. Bad input ends the command with
-exit status 2 and one line saying what is wrong.
+NetCDF file and PNG maps into ``--output``. The NetCDF file is written frame
+by frame, with a checkpoint next to it: ``granularflow run CONFIG.toml
+--resume`` continues a run that was killed, and ends with the file an
+uninterrupted run writes. Bad input ends the command with exit status 2 and
+one line saying what is wrong; a numerical breakdown with exit status 1 and
+the solver's diagnostic (when, where, what), the frames before it on disk.
 """
 
 import argparse
@@ -13,9 +17,25 @@ from pathlib import Path
 
 from . import runner
 from .demo import DEMO_CONFIG
+from .ensemble import add_ensemble_arguments
+from .ensemble import ensemble_cli
+from .solver import NumericalInstabilityError
 
+#: Exit status for a run that broke down numerically.
+FAILED = 1
 #: Exit status for input the command cannot run.
 BAD_INPUT = 2
+
+_RUN_HELP = """\
+The NetCDF file in the output folder is written frame by frame: at any
+moment it holds every completed output frame, and after each frame a
+checkpoint (NAME.checkpoint.nc for NAME.nc) is written next to it. If the
+run is interrupted (killed, out of time), run the same command with
+--resume: the run continues from the checkpoint, keeps the frames already
+written, and the final file equals that of an uninterrupted run. --resume
+with a longer --duration extends a finished run; without a checkpoint the
+run starts from the beginning.
+"""
 
 
 class ProgressBar:
@@ -45,10 +65,15 @@ def _parser():
         prog="granularflow", description="Granular avalanche and landslide runout on a DEM."
     )
     commands = parser.add_subparsers(dest="command", required=True)
-    run = commands.add_parser("run", help="run a TOML configuration (DEM, release, model)")
+    run = commands.add_parser(
+        "run", help="run a TOML configuration (DEM, release, model)", epilog=_RUN_HELP
+    )
     run.add_argument("config", type=Path, help="the configuration file (.toml)")
     run.add_argument(
         "--output", type=Path, default=None, help="output folder (default: next to CONFIG)"
+    )
+    run.add_argument(
+        "--resume", action="store_true", help="continue an interrupted run in the output folder"
     )
     demo = commands.add_parser("demo", help="run the bundled release on a synthetic slope")
     demo.add_argument(
@@ -57,6 +82,8 @@ def _parser():
     for command in (run, demo):
         command.add_argument("--duration", type=float, help="simulated time, s (overrides)")
         command.add_argument("--quiet", action="store_true", help="no progress bar")
+    ensemble = commands.add_parser("ensemble", help="run an ensemble of a configuration on Dask")
+    add_ensemble_arguments(ensemble)
     return parser
 
 
@@ -64,19 +91,25 @@ def main(argv=None):
     """Entry point of ``granularflow``; returns the exit status."""
     parser = _parser()
     args = parser.parse_args(argv)
+    if args.command == "ensemble":
+        return ensemble_cli(args)
     config_path = DEMO_CONFIG if args.command == "demo" else args.config
     output = args.output
     if output is None:
         output = args.config.parent / f"{args.config.stem}-output"
     overrides = {} if args.duration is None else {"duration": args.duration}
     progress = None if args.quiet else ProgressBar()
+    resume = args.command == "run" and args.resume
     try:
         config = runner.load_config(config_path, **overrides)
-        summary = runner.run(config, output, progress=progress)
-    except (ValueError, OSError) as error:
+        summary = runner.run(config, output, progress=progress, resume=resume)
+    except (ValueError, OSError, NumericalInstabilityError) as error:
         if progress is not None:
             progress.close()
         print(f"granularflow: error: {error}", file=sys.stderr)
+        if isinstance(error, NumericalInstabilityError):
+            print(f"granularflow: the frames before it are in {output}", file=sys.stderr)
+            return FAILED
         return BAD_INPUT
     if progress is not None and summary["simulated_time"] < config.duration:
         progress.close()

@@ -325,6 +325,8 @@ class ShallowGranularFlow(Component):
             raise ValueError(
                 f"ShallowGranularFlow needs a RasterModelGrid (got {type(grid).__name__})"
             )
+        for axis, spacing in (("dx", grid.dx), ("dy", grid.dy)):
+            positive(spacing, f"the grid spacing {axis}")
         self._gravity = positive(gravity, "gravity")
         self._density = positive(density, "density")
         self._cfl = positive(cfl, "cfl")

@@ -167,9 +167,7 @@ import copy
 import inspect
 import logging
 import math
-import re
 import sys
-import tempfile
 import time
 import tomllib
 import uuid
@@ -611,7 +609,7 @@ class Ensemble:
 
     def __init__(self, base, parameters=None, *, size=None, members=None, seed=0, releases=None):
         if not isinstance(base, runner.RunConfig):
-            base = _load_base_config(Path(base), {})
+            base = runner.load_config(Path(base))
         self._base = base
         self._releases = {BASE_RELEASE: dict(base.release)}
         for name, release in dict(releases or {}).items():
@@ -1568,7 +1566,7 @@ def load_ensemble(path, *, size=None, seed=None, workers=None, **overrides):
         entry, parameter or distribution.
     """
     path = Path(path)
-    base = _load_base_config(path, overrides)
+    base = runner.load_config(path, **overrides)
     with open(path, "rb") as stream:
         table = tomllib.load(stream).get("ensemble")
     where = f"{str(path)!r}: [ensemble]"
@@ -1609,51 +1607,6 @@ def load_ensemble(path, *, size=None, seed=None, workers=None, **overrides):
     except ValueError as error:
         raise runner.ConfigError(f"{where}: {error}") from None
     return settings
-
-
-def _load_base_config(path, overrides):
-    """``runner.load_config`` of the file, which may not know ``[ensemble]`` yet."""
-    try:
-        return runner.load_config(path, **overrides)
-    except runner.ConfigError as error:
-        if "unknown table [ensemble]" not in str(error):
-            raise
-    # load_config rejects [ensemble]: load a copy of the file without it, then
-    # point its relative paths back to the file's folder.
-    text = path.read_text(encoding="utf-8")
-    kept = _without_ensemble_tables(text)
-    expected = {k: v for k, v in tomllib.loads(text).items() if k != "ensemble"}
-    if tomllib.loads(kept) != expected:
-        raise runner.ConfigError(
-            f"{str(path)!r}: write the ensemble settings as [ensemble], [ensemble.*] and "
-            "[[ensemble.member]] tables after the run's tables"
-        )
-    with tempfile.TemporaryDirectory() as folder:
-        copy_path = Path(folder) / path.name
-        copy_path.write_text(kept, encoding="utf-8")
-        try:
-            config = runner.load_config(copy_path, **overrides)
-        except runner.ConfigError as error:
-            raise runner.ConfigError(str(error).replace(str(copy_path), str(path))) from None
-    for table in (config.dem, config.release):
-        for key, value in table.items():
-            if isinstance(value, Path) and value.is_relative_to(folder):
-                table[key] = path.parent / value.relative_to(folder)
-    return config
-
-
-_HEADER = re.compile(r"^\s*\[\[?\s*([A-Za-z0-9_\-\"'. ]+?)\s*\]\]?\s*(#.*)?$")
-
-
-def _without_ensemble_tables(text):
-    kept, skipping = [], False
-    for line in text.splitlines(keepends=True):
-        header = _HEADER.match(line)
-        if header:
-            skipping = header.group(1).split(".")[0].strip().strip("\"'") == "ensemble"
-        if not skipping:
-            kept.append(line)
-    return "".join(kept)
 
 
 def _release_alternative(release, name, path):

@@ -1,15 +1,20 @@
 """Runs described by a TOML file: DEM, release, model and output in one place.
 
-The ``granularflow run CONFIG.toml`` job. A configuration has four tables;
+The ``granularflow run CONFIG.toml`` job. A configuration has five tables;
 paths are relative to the file::
 
     [dem]
     path = "dem.asc"              # ESRI ASCII, GeoTIFF (.tif) or NetCDF (.nc)
+    # format = "netcdf"           # when the suffix does not tell
     # variable = "elevation"      # NetCDF: the variable to read
+    # band = 1                    # GeoTIFF: the band
+    # nodata = -9999.0            # a NoData value besides the file's own
 
     [release]                     # one of raster, polygon, mask
     polygon = "release.geojson"   # GeoJSON, shapefile, or [[x, y], ...]
-    thickness = 2.0               # m
+    # raster = "thickness.asc"    # thickness on the DEM's grid, m
+    # mask = "zone.asc"           # 0/1 on the DEM's grid (NoData: 0)
+    thickness = 2.0               # m (polygon and mask)
     thickness_is = "bed_normal"   # or "vertical"
 
     [model]                       # keywords of ShallowGranularFlow
@@ -25,8 +30,28 @@ paths are relative to the file::
     netcdf = "runout.nc"          # in the output folder
     maps = true                   # PNG hazard maps next to it
 
-:func:`load_config` checks everything before a run starts and names the bad
-entry; :func:`run` does the job and returns its summary.
+NoData and NaN cells of the DEM become closed nodes (walls); the summary
+counts them. :func:`load_config` checks everything before a run starts
+(unknown tables and entries, and the type and range of every entry: a
+``[model]`` entry must have the type of the component keyword's default)
+and names the file, the entry and what it must be; :func:`run` does the job
+and returns its summary.
+
+Output and restart
+------------------
+With an output folder, :func:`run` writes the NetCDF file frame by frame
+(a :class:`~landlab_granularflow.io.netcdf.Recorder` with a ``path``): at
+any moment it holds every completed frame. After each frame is on disk, a
+checkpoint of the component
+(:meth:`~landlab_granularflow.ShallowGranularFlow.write_checkpoint`) is
+written next to it, ``runout.checkpoint.nc`` for ``runout.nc``. A run that
+is killed leaves both; ``run(config, folder, resume=True)`` (on the command
+line ``granularflow run CONFIG.toml --resume``) continues it from the
+checkpoint, keeps the frames written up to it and appends the new ones. The
+final file equals that of a run that was never interrupted (every variable
+and time, bit for bit). Resume with the configuration of the interrupted
+run; a longer ``duration`` extends a finished run. Without a checkpoint
+(a run killed before its first output) the run starts from the beginning.
 """
 
 import inspect
@@ -38,27 +63,76 @@ from dataclasses import field
 from pathlib import Path
 
 import numpy as np
+from landlab import NodeStatus
 
 from . import rheology as _rheology
 from .component import ShallowGranularFlow
+from .io.dem import FORMAT_OF_SUFFIX
 from .io.dem import read_dem
+from .io.dem import read_raster
 from .io.netcdf import Recorder
+from .release import THICKNESS_CONVENTIONS
 from .release import release_from_mask
 from .release import release_from_polygon
 from .release import release_from_raster
 
 #: Depth (m) that counts as deposit or as reached, for the summary.
 DEPOSIT_DEPTH = 0.05
+#: Ending of the checkpoint file that replaces the NetCDF file's ``.nc``.
+CHECKPOINT_SUFFIX = ".checkpoint.nc"
 
 _RELEASE_KINDS = ("raster", "polygon", "mask")
-_SECTIONS = {
-    "dem": {"path", "format", "variable", "band", "nodata"},
-    "release": {"raster", "polygon", "mask", "thickness", "thickness_is"},
-    "model": None,  # checked against the component's keywords
-    "run": {"duration", "output_interval", "stop_at_rest"},
-    "output": {"netcdf", "maps"},
-}
+_DEM_FORMATS = sorted(set(FORMAT_OF_SUFFIX.values()))
 _MAPS = ("max_depth", "max_speed", "max_pressure", "arrival_time", "final_depth")
+#: The keywords that take a law: a registered name or a table with a name.
+_LAWS = {"rheology": _rheology.EarthPressure, "basal_friction": _rheology.BasalFriction}
+
+
+def _is_number(value):
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _is_finite_number(value):
+    return _is_number(value) and math.isfinite(value)
+
+
+def _is_polygon(value):
+    if isinstance(value, str):
+        return True
+    return isinstance(value, list) and all(
+        isinstance(vertex, list) and len(vertex) == 2 and all(map(_is_finite_number, vertex))
+        for vertex in value
+    )
+
+
+#: What an entry of each kind must be: a test and the words of the message.
+_KINDS = {
+    "path": (lambda value: isinstance(value, str) and value != "", "a file path (a string)"),
+    "text": (lambda value: isinstance(value, str), "a string"),
+    "format": (lambda value: value in _DEM_FORMATS, f"one of {_DEM_FORMATS}"),
+    "band": (lambda value: isinstance(value, int) and not isinstance(value, bool) and value >= 1,
+             "a band number, an integer >= 1"),
+    "number": (_is_finite_number, "a finite number"),
+    "seconds": (lambda value: _is_finite_number(value) and value > 0.0,
+                "positive: a number of seconds > 0"),
+    "thickness": (lambda value: _is_finite_number(value) and value >= 0.0,
+                  "a thickness in m, a number >= 0"),
+    "convention": (lambda value: value in THICKNESS_CONVENTIONS,
+                   f"one of {list(THICKNESS_CONVENTIONS)}"),
+    "polygon": (_is_polygon, "a polygon file (a string) or a list of [x, y] vertices"),
+    "boolean": (lambda value: isinstance(value, bool), "true or false"),
+}  # fmt: skip
+#: The entries of each table and their kinds; [model] is checked against the component.
+_SECTIONS = {
+    "dem": {"path": "path", "format": "format", "variable": "text", "band": "band",
+            "nodata": "number"},
+    "release": {"raster": "path", "polygon": "polygon", "mask": "path",
+                "thickness": "thickness", "thickness_is": "convention"},
+    "model": None,
+    "run": {"duration": "seconds", "output_interval": "seconds", "stop_at_rest": "boolean"},
+    "output": {"netcdf": "path", "maps": "boolean"},
+    "ensemble": None,  # read and checked by landlab_granularflow.ensemble
+}  # fmt: skip
 
 
 class ConfigError(ValueError):
@@ -115,7 +189,7 @@ def load_config(path, **overrides):
     ------
     ConfigError
         For a missing or unreadable file, an unknown table or entry, a
-        missing DEM or release, or a value of the wrong kind.
+        missing DEM or release, or a value of the wrong type or range.
 
     Examples
     --------
@@ -123,6 +197,10 @@ def load_config(path, **overrides):
     >>> config = load_config(DEMO_CONFIG, duration=10.0)
     >>> config.dem["path"].name, config.release["thickness_is"], config.duration
     ('demo_slope.asc', 'bed_normal', 10.0)
+    >>> load_config(DEMO_CONFIG, duration="ten")
+    Traceback (most recent call last):
+    ...
+    landlab_granularflow.runner.ConfigError: '...demo.toml': [run] duration must be ...
     """
     path = Path(path)
     try:
@@ -132,6 +210,8 @@ def load_config(path, **overrides):
         raise ConfigError(f"cannot read the configuration {str(path)!r}: {error}") from None
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"{str(path)!r} is not valid TOML: {error}") from None
+    if overrides:
+        table["run"] = {**table.get("run", {}), **overrides}
     _check_entries(table, path)
     folder = path.parent
     dem = dict(table.get("dem", {}))
@@ -139,18 +219,17 @@ def load_config(path, **overrides):
         raise ConfigError(f"{str(path)!r}: [dem] needs a path to the DEM file")
     dem["path"] = folder / dem["path"]
     release = _release_table(table.get("release", {}), folder, path)
-    model = dict(table.get("model", {}))
-    run_table = {**table.get("run", {}), **overrides}
+    run_table = table.get("run", {})
     output = table.get("output", {})
     config = RunConfig(
         dem=dem,
         release=release,
-        model=model,
-        duration=_seconds(run_table, "duration", 60.0, path),
-        output_interval=_seconds(run_table, "output_interval", 5.0, path),
-        stop_at_rest=bool(run_table.get("stop_at_rest", True)),
-        netcdf=str(output.get("netcdf", "runout.nc")),
-        maps=bool(output.get("maps", True)),
+        model=dict(table.get("model", {})),
+        duration=float(run_table.get("duration", RunConfig.duration)),
+        output_interval=float(run_table.get("output_interval", RunConfig.output_interval)),
+        stop_at_rest=run_table.get("stop_at_rest", RunConfig.stop_at_rest),
+        netcdf=output.get("netcdf", RunConfig.netcdf),
+        maps=output.get("maps", RunConfig.maps),
     )
     build_component_keywords(config.model, where=str(path))
     return config
@@ -162,15 +241,23 @@ def _check_entries(table, path):
             raise ConfigError(
                 f"{str(path)!r}: unknown table [{section}]; the tables are {sorted(_SECTIONS)}"
             )
-        allowed = _SECTIONS[section]
+        kinds = _SECTIONS[section]
         if not isinstance(entries, dict):
             raise ConfigError(f"{str(path)!r}: {section} must be a table ([{section}])")
-        unknown = set(entries) - allowed if allowed is not None else set()
+        if kinds is None:
+            continue
+        unknown = set(entries) - set(kinds)
         if unknown:
             raise ConfigError(
                 f"{str(path)!r}: unknown entr{'y' if len(unknown) == 1 else 'ies'} "
-                f"{sorted(unknown)} in [{section}]; allowed: {sorted(allowed)}"
+                f"{sorted(unknown)} in [{section}]; allowed: {sorted(kinds)}"
             )
+        for entry, value in entries.items():
+            valid, description = _KINDS[kinds[entry]]
+            if not valid(value):
+                raise ConfigError(
+                    f"{str(path)!r}: [{section}] {entry} must be {description} (got {value!r})"
+                )
 
 
 def _release_table(release, folder, path):
@@ -190,20 +277,14 @@ def _release_table(release, folder, path):
     return release
 
 
-def _seconds(table, name, default, path):
-    value = table.get(name, default)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(f"{str(path)!r}: [run] {name} must be a number of seconds")
-    if not math.isfinite(value) or value <= 0.0:
-        raise ConfigError(f"{str(path)!r}: [run] {name} must be positive (got {value!r})")
-    return float(value)
-
-
 def build_component_keywords(model, *, where="the configuration"):
     """Turn a ``[model]`` table into keywords of :class:`ShallowGranularFlow`.
 
     ``rheology`` and ``basal_friction`` may be strings or tables with a
-    ``name`` and the class's own parameters; tables become instances.
+    ``name`` and the class's own parameters; tables become instances. Every
+    other entry must have the type of the keyword's default (a number for
+    a number or None, true or false for a boolean, a string for a string);
+    the component checks the values.
 
     Examples
     --------
@@ -215,8 +296,13 @@ def build_component_keywords(model, *, where="the configuration"):
     Traceback (most recent call last):
     ...
     landlab_granularflow.runner.ConfigError: the configuration: unknown model keyword(s) ...
+    >>> build_component_keywords({"density": "dense"})
+    Traceback (most recent call last):
+    ...
+    landlab_granularflow.runner.ConfigError: the configuration: [model] density must be a number ...
     """
-    accepted = set(inspect.signature(ShallowGranularFlow).parameters) - {"grid"}
+    signature = inspect.signature(ShallowGranularFlow).parameters
+    accepted = set(signature) - {"grid"}
     unknown = set(model) - accepted
     if unknown:
         raise ConfigError(
@@ -224,14 +310,25 @@ def build_component_keywords(model, *, where="the configuration"):
             f"ShallowGranularFlow takes {sorted(accepted)}"
         )
     keywords = dict(model)
-    for name, base in (
-        ("rheology", _rheology.EarthPressure),
-        ("basal_friction", _rheology.BasalFriction),
-    ):
-        choice = keywords.get(name)
-        if isinstance(choice, dict):
-            keywords[name] = _instance(choice, base, name, where)
+    for name, value in model.items():
+        if isinstance(value, dict) and name in _LAWS:
+            keywords[name] = _instance(value, _LAWS[name], name, where)
+        else:
+            _check_model_type(name, value, signature[name].default, where)
     return keywords
+
+
+def _check_model_type(name, value, default, where):
+    """Raise a ConfigError unless ``value`` has the type of the keyword's ``default``."""
+    if isinstance(default, bool):
+        valid, description = isinstance(value, bool), "true or false"
+    elif isinstance(default, str):
+        valid = isinstance(value, str)
+        description = "a name or a table with a name" if name in _LAWS else "a string"
+    else:  # a number, or None for an optional number
+        valid, description = _is_number(value), "a number"
+    if not valid:
+        raise ConfigError(f"{where}: [model] {name} must be {description} (got {value!r})")
 
 
 def _instance(table, base, name, where):
@@ -244,7 +341,7 @@ def _instance(table, base, name, where):
         )
     try:
         return base.registry[law](**parameters)
-    except TypeError as error:
+    except (TypeError, ValueError) as error:
         raise ConfigError(f"{where}: [model] {name} {law!r}: {error}") from None
 
 
@@ -259,29 +356,38 @@ def build_run(config):
         Released volume, m^3.
     """
     dem = dict(config.dem)
-    grid = read_dem(dem.pop("path"), **dem)
-    release = dict(config.release)
-    thickness_is = release.pop("thickness_is")
-    reference_slope = config.model.get("reference_slope")
+    path = dem.pop("path")
+    grid = read_dem(path, fmt=dem.pop("format", None), **dem)
+    release = config.release
+    placement = {
+        "thickness_is": release["thickness_is"],
+        "reference_slope": config.model.get("reference_slope"),
+    }
     if "raster" in release:
-        released = release_from_raster(
-            grid, release["raster"], thickness_is=thickness_is, reference_slope=reference_slope
-        )
+        released = release_from_raster(grid, release["raster"], **placement)
     elif "polygon" in release:
-        released = release_from_polygon(
-            grid, release["polygon"], release["thickness"], thickness_is=thickness_is,
-            reference_slope=reference_slope,
-        )  # fmt: skip
+        released = release_from_polygon(grid, release["polygon"], release["thickness"], **placement)
     else:
-        released = release_from_mask(
-            grid, release["mask"], release["thickness"], thickness_is=thickness_is,
-            reference_slope=reference_slope,
-        )  # fmt: skip
+        where = f"release mask {str(release['mask'])!r}"
+        mask = read_raster(release["mask"]).at_nodes_of(grid, what=where)
+        released = release_from_mask(grid, np.nan_to_num(mask), release["thickness"], **placement)
     flow = ShallowGranularFlow(grid, **build_component_keywords(config.model))
     return grid, flow, released
 
 
-def run(config, output_dir=None, *, progress=None):
+def checkpoint_path(netcdf):
+    """The checkpoint written next to a run's NetCDF file.
+
+    Examples
+    --------
+    >>> checkpoint_path(Path("out/runout.nc")).as_posix()
+    'out/runout.checkpoint.nc'
+    """
+    netcdf = Path(netcdf)
+    return netcdf.with_name(netcdf.stem + CHECKPOINT_SUFFIX)
+
+
+def run(config, output_dir=None, *, progress=None, resume=False):
     """Run a configuration, write its outputs and return the summary.
 
     Parameters
@@ -289,10 +395,13 @@ def run(config, output_dir=None, *, progress=None):
     config : RunConfig or path
         The run (a path is read with :func:`load_config`).
     output_dir : str or os.PathLike, optional
-        Folder for the NetCDF file and the maps (created); None writes
-        nothing.
+        Folder for the NetCDF file, its checkpoint and the maps (created);
+        None writes nothing.
     progress : callable, optional
         Called as ``progress(elapsed, duration)`` after every output frame.
+    resume : bool, optional
+        Continue the interrupted run whose files are in ``output_dir`` (see
+        "Output and restart" in the module docstring).
 
     Returns
     -------
@@ -302,26 +411,77 @@ def run(config, output_dir=None, *, progress=None):
         the highest released node to the farthest node of the deposit,
         depth > :data:`DEPOSIT_DEPTH`), ``drop_height`` (m, between the
         same nodes) and ``reach_angle`` (degrees), ``max_speed`` (m/s),
+        ``closed_nodes`` (the nodes without DEM data, made walls),
         ``simulated_time`` (s), ``at_rest`` (bool), ``steps``,
-        ``wall_time`` (s) and the ``files`` written.
+        ``resumed_from`` (the time of the checkpoint the run continued
+        from, s, or None), ``wall_time`` (s, of this call's simulation) and
+        the ``files`` written.
+
+    Raises
+    ------
+    ValueError
+        For bad input; with ``resume``, also for a checkpoint or NetCDF
+        file that is not of this configuration.
+    NumericalInstabilityError
+        If the run breaks down; the NetCDF file holds the frames before.
     """
     if not isinstance(config, RunConfig):
         config = load_config(config)
+    if resume and output_dir is None:
+        raise ValueError("resume needs the output_dir of the interrupted run")
     grid, flow, released = build_run(config)
-    recorder = Recorder(flow, interval=config.output_interval)
+    checkpoint = resumed_from = None
+    if output_dir is None:
+        recorder = Recorder(flow, interval=config.output_interval)
+    else:
+        folder = Path(output_dir)
+        recorder, checkpoint, resumed = _recorder(flow, config, folder, resume)
+        resumed_from = flow.elapsed_time if resumed else None
     start = time.perf_counter()
-    while flow.elapsed_time < config.duration:
-        recorder.run(min(config.output_interval, config.duration - flow.elapsed_time))
-        if progress is not None:
-            progress(flow.elapsed_time, config.duration)
-        if config.stop_at_rest and not is_moving(flow):
-            break
-    wall = time.perf_counter() - start
+    with recorder:
+        stopped = resumed_from is not None and config.stop_at_rest and not is_moving(flow)
+        while not stopped and flow.elapsed_time < config.duration:
+            recorder.run(min(config.output_interval, config.duration - flow.elapsed_time))
+            if checkpoint is not None:
+                flow.write_checkpoint(checkpoint)
+            if progress is not None:
+                progress(flow.elapsed_time, config.duration)
+            stopped = config.stop_at_rest and not is_moving(flow)
+        wall = time.perf_counter() - start
     summary = summarize(grid, flow, released)
-    summary.update(wall_time=wall, at_rest=not is_moving(flow), files=[])
+    summary.update(wall_time=wall, at_rest=not is_moving(flow), resumed_from=resumed_from,
+                   files=[])  # fmt: skip
     if output_dir is not None:
-        summary["files"] = write_outputs(recorder, Path(output_dir), config)
+        summary["files"] = [Path(recorder.path), checkpoint, *write_maps(recorder, folder, config)]
     return summary
+
+
+def _recorder(flow, config, folder, resume):
+    """The recorder that streams the run to ``folder``, and the run's checkpoint.
+
+    With ``resume`` and a checkpoint in ``folder``, ``flow`` is brought back
+    to the checkpoint and the recorder to the frames written up to it; else
+    the run starts afresh (a checkpoint of an earlier run is removed).
+
+    Returns
+    -------
+    recorder : Recorder
+    checkpoint : Path
+    resumed : bool
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    netcdf = folder / config.netcdf
+    checkpoint = checkpoint_path(netcdf)
+    if not (resume and checkpoint.is_file()):
+        checkpoint.unlink(missing_ok=True)
+        return Recorder(flow, interval=config.output_interval, path=netcdf), checkpoint, False
+    if not netcdf.is_file():
+        raise ValueError(
+            f"cannot resume from {str(checkpoint)!r}: the run's NetCDF file {str(netcdf)!r} "
+            "is missing"
+        )
+    flow.read_checkpoint(checkpoint)
+    return Recorder.resume(flow, netcdf), checkpoint, True
 
 
 def is_moving(flow):
@@ -342,6 +502,7 @@ def summarize(grid, flow, released):
         "deposited": flow.total_volume,
         "outflow": flow.volume_outflow,
         "max_speed": float(grid.at_node["granular_flow__max_speed"].max()),
+        "closed_nodes": int(np.count_nonzero(grid.status_at_node == NodeStatus.CLOSED)),
         "simulated_time": flow.elapsed_time,
         "steps": flow.substeps,
     }
@@ -366,15 +527,13 @@ def summarize(grid, flow, released):
     return summary
 
 
-def write_outputs(recorder, folder, config):
-    """Write the NetCDF file and, if asked, PNG hazard maps; return their paths."""
-    folder.mkdir(parents=True, exist_ok=True)
-    written = [Path(recorder.to_netcdf(folder / config.netcdf))]
-    if config.maps:
-        from .plot import save_hazard_maps
+def write_maps(recorder, folder, config):
+    """Write the PNG hazard maps, if the configuration asks for them; return their paths."""
+    if not config.maps:
+        return []
+    from .plot import save_hazard_maps
 
-        written += save_hazard_maps(recorder.to_dataset(), folder, _MAPS)
-    return written
+    return save_hazard_maps(recorder.to_dataset(), folder, _MAPS)
 
 
 def format_summary(summary):
@@ -390,5 +549,11 @@ def format_summary(summary):
         f"{summary['simulated_time']:g} s simulated ({state}) "
         f"in {summary['steps']} steps, {summary['wall_time']:.1f} s wall time",
     ]
+    if summary["resumed_from"] is not None:
+        lines.append(f"resumed from the checkpoint at t = {summary['resumed_from']:g} s")
+    if summary["closed_nodes"]:
+        lines.append(
+            f"{summary['closed_nodes']} node(s) without DEM data (NoData or NaN) closed as walls"
+        )
     lines += [f"wrote {path}" for path in summary["files"]]
     return lines

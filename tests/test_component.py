@@ -170,7 +170,8 @@ def test_hazard_maps():
     assert np.all(grid.at_node["granular_flow__max_speed"] >= peak - 1e-12)
     # Films never deeper than the arrival depth have no peak speed.
     never_deep = grid.at_node["granular_flow__max_depth"] <= 0.01
-    assert np.any(never_deep) and np.all(grid.at_node["granular_flow__max_speed"][never_deep] == 0.0)
+    assert np.any(never_deep)
+    assert np.all(grid.at_node["granular_flow__max_speed"][never_deep] == 0.0)
     np.testing.assert_allclose(
         grid.at_node["granular_flow__max_pressure"],
         1800.0 * grid.at_node["granular_flow__max_speed"] ** 2,

@@ -40,14 +40,40 @@ variables that stand for a Landlab field name it in ``landlab_field``. Global at
 ``"True"``, ``"False"``), the grid's origin and spacing, and the volume
 budget. Global attributes carry no units of their own: times are s, volumes
 m3, lengths m (also listed in the ``attribute_units`` attribute).
+
+Interrupt-safe output
+---------------------
+A recorder given a ``path`` writes every frame to disk as it is recorded,
+so that a run killed at any moment leaves at ``path`` a readable file with
+every completed frame and the hazard maps, volumes and ``elapsed_time`` as
+of the last one. The frames are appended to a working copy,
+``<path>.working`` (a NetCDF-4 file opened, extended and closed again for
+each frame: the compression costs one frame, not the whole run), which is
+then copied to ``<path>.partial`` and renamed over ``path``. A rename is
+atomic, so ``path`` is always either the previous complete file or the new
+one; only the working copy can be broken by a kill, and it is rebuilt from
+``path`` on resume. A frame of three fields on a 160 x 600 grid costs
+45 to 65 ms, the same at the 40th frame as at the second (rewriting the
+whole file instead would cost 0.17 to 0.27 s at 11 frames, and 10 to 15 ms
+more with each frame).
+The copy is a plain copy of the compressed file, cheap for outputs of
+moderate size (tens of MB); for much larger ones, record fewer frames or
+fields. :meth:`Recorder.close` writes the final file with
+:func:`write_run` (what :meth:`Recorder.to_netcdf` writes) and removes the
+working copy; :meth:`Recorder.resume` continues recording into the file of
+an interrupted run. The files survive the process being killed, not a
+power failure (nothing is synced to the disk).
 """
 
 import math
 import os
+import shutil
 import warnings
 from datetime import UTC
 from datetime import datetime
+from pathlib import Path
 
+import netCDF4
 import numpy as np
 import xarray as xr
 from landlab import RasterModelGrid
@@ -124,6 +150,11 @@ class Recorder:
         such as ``"EPSG:2056"`` or WKT). Default: the CRS that
         :mod:`landlab_granularflow.io.georeference` keeps with the grid,
         if any.
+    path : str, os.PathLike or None, optional
+        Write every frame to this NetCDF file as it is recorded (see
+        "Interrupt-safe output" in the module docstring); :meth:`close`,
+        or the end of a ``with`` block, writes the final file. None keeps
+        the frames in memory only (write them with :meth:`to_netcdf`).
 
     Examples
     --------
@@ -154,9 +185,27 @@ class Recorder:
     ...     back = read_run(path)
     >>> bool(back["depth"].equals(ds["depth"]))
     True
+
+    Streamed to a file frame by frame, readable at any moment:
+
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = os.path.join(folder, "streamed.nc")
+    ...     with Recorder(flow, interval=0.25, path=path) as streaming:
+    ...         streaming.run(0.5)
+    ...         read_run(path)["time"].values.tolist()
+    ...     read_run(path)["time"].values.tolist()
+    [1.0, 1.25, 1.5]
+    [1.0, 1.25, 1.5]
     """
 
-    def __init__(self, flow, *, interval=None, fields=DEFAULT_FIELDS, crs=None):
+    def __init__(self, flow, *, interval=None, fields=DEFAULT_FIELDS, crs=None, path=None):
+        self._configure(flow, interval, fields, crs, path)
+        self._start = flow.elapsed_time
+        self._released = flow.total_volume
+        self._sample()
+
+    def _configure(self, flow, interval, fields, crs, path):
+        """Check and keep the settings; no frame yet."""
         if not isinstance(flow, ShallowGranularFlow):
             raise ValueError(f"flow must be a ShallowGranularFlow (got {type(flow).__name__})")
         self._flow = flow
@@ -164,12 +213,72 @@ class Recorder:
         self._fields = _checked_fields(flow.grid, fields)
         self._crs = _crs_of(flow.grid) if crs is None else crs
         self._grid_mapping = _crs_variable(self._crs)  # checks it early
-        self._start = flow.elapsed_time
-        self._released = flow.total_volume
+        self._path = None if path is None else os.fspath(path)
+        self._working = None if path is None else self._path + ".working"
+        self._drop_working_copy()  # one left by a killed run is not this recording's
         self._next = 1  # index k of the next output time t0 + k * interval
         self._times = []
         self._frames = {field: [] for field in self._fields}
-        self._sample()
+
+    @classmethod
+    def resume(cls, flow, path):
+        """Continue recording into the file of an interrupted run.
+
+        ``flow`` must be the run's component brought back to a time of the
+        run, with :meth:`ShallowGranularFlow.read_checkpoint`. The frames of
+        the file up to that time are kept (later ones, written after the
+        checkpoint, are dropped: the run computes them again) and the
+        recorder goes on with the file's interval, fields and CRS, writing
+        to ``path`` as a recorder made with ``path=`` does. A run resumed
+        this way gives the same file as one that was never interrupted.
+
+        Parameters
+        ----------
+        flow : ShallowGranularFlow
+            The component, at the time to continue from.
+        path : str or os.PathLike
+            The NetCDF file of the run (written with ``path=``).
+
+        Returns
+        -------
+        Recorder
+
+        Raises
+        ------
+        ValueError
+            If the file is not of this run (grid, DEM or parameters differ),
+            or it lacks frames up to the component's time.
+        """
+        ds = read_run(path)
+        where = f"cannot resume {os.fspath(path)!r}"
+        _check_same_run(ds, flow, where)
+        times = ds["time"].values
+        kept = times <= flow.elapsed_time
+        if not kept.any():
+            raise ValueError(
+                f"{where}: its first frame ({times[:1].tolist()} s) is after the "
+                f"component's time ({flow.elapsed_time!r} s)"
+            )
+        fields = [variable.attrs["landlab_field"] for variable in ds.data_vars.values()
+                  if "time" in variable.dims and "landlab_field" in variable.attrs]  # fmt: skip
+        interval = ds.attrs["output_interval"]
+        crs = ds["crs"].attrs.get("landlab_crs") if "crs" in ds else None
+        recorder = cls.__new__(cls)
+        recorder._configure(flow, None if interval == "None" else interval, fields, crs, path)
+        recorder._start = float(ds.attrs["recording_start_time"])
+        recorder._released = float(ds.attrs["released_volume"])
+        recorder._times = times[kept].tolist()
+        for field in fields:
+            recorder._frames[field] = list(ds[variable_name(field)].values[kept])
+        recorder._move_schedule_past(recorder._times[-1])
+        missing = recorder.next_output_time()
+        if missing is not None and missing < flow.elapsed_time:
+            raise ValueError(
+                f"{where}: it has no frame at {missing!r} s, an output time before the "
+                f"component's time ({flow.elapsed_time!r} s)"
+            )
+        recorder._stream()
+        return recorder
 
     @property
     def flow(self):
@@ -185,6 +294,11 @@ class Recorder:
     def fields(self):
         """Names of the fields sampled at every frame."""
         return self._fields
+
+    @property
+    def path(self):
+        """The file the frames are written to as they are recorded (None: in memory only)."""
+        return self._path
 
     @property
     def times(self):
@@ -281,6 +395,34 @@ class Recorder:
         """
         return write_run(self.to_dataset(), path, complevel=complevel)
 
+    def close(self):
+        """Write the final file to :attr:`path` and remove the working copy.
+
+        The final file is what :meth:`to_netcdf` writes (compressed, the
+        hazard maps and volumes of the component now). Frames recorded
+        afterwards are streamed again. Without a path, nothing is written.
+
+        Returns
+        -------
+        str or None
+            The path written.
+        """
+        if self._path is None:
+            return None
+        written = self.to_netcdf(self._path)
+        self._drop_working_copy()
+        return written
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, error, traceback):
+        """Close on success; after an error keep the file of the last complete frame."""
+        if kind is None:
+            self.close()
+        else:
+            self._drop_working_copy()
+
     # -- internals ---------------------------------------------------------
 
     def _sample(self):
@@ -301,6 +443,32 @@ class Recorder:
         if not replace:
             self._times.append(time)
         self._move_schedule_past(time)
+        if self._path is not None:
+            self._stream()
+
+    def _drop_working_copy(self):
+        if self._working is not None:
+            Path(self._working).unlink(missing_ok=True)
+
+    def _stream(self):
+        """Put the last frame into the working copy and publish the copy at :attr:`path`."""
+        working = self._working
+        if os.path.exists(working):
+            self._append_last_frame(working)
+        else:
+            write_run(self.to_dataset(), working)
+        _replace_atomically(self._path, lambda partial: shutil.copyfile(working, partial))
+
+    def _append_last_frame(self, working):
+        """Write the last frame, the maps and the attributes into the working copy."""
+        index = len(self._times) - 1
+        with netCDF4.Dataset(working, "a") as nc:
+            nc["time"][index] = self._times[index]
+            for field in self._fields:
+                nc[variable_name(field)][index] = self._frames[field][index]
+            for name, (_, values, _) in _map_variables(self._flow.grid, {}).items():
+                nc[name][:] = values
+            nc.setncatts(self._global_attrs())
 
     def _move_schedule_past(self, time):
         while self._interval is not None and self.next_output_time() <= time:
@@ -398,6 +566,37 @@ def _checked_fields(grid, fields):
     if len(set(fields)) != len(fields):
         raise ValueError(f"fields lists a field twice: {list(fields)}")
     return fields
+
+
+def _check_same_run(ds, flow, where):
+    """Raise a ValueError unless ``ds`` was recorded on the grid, DEM and parameters of ``flow``."""
+    grid = flow.grid
+    recorded = _empty_grid(ds)
+    same_nodes = recorded.shape == grid.shape and all(
+        np.array_equal(a, b)
+        for a, b in ((recorded.x_of_node, grid.x_of_node), (recorded.y_of_node, grid.y_of_node))
+    )
+    if not same_nodes:
+        raise ValueError(
+            f"{where}: it was recorded on a grid of {recorded.shape} nodes from "
+            f"{tuple(recorded.xy_of_lower_left)}, spacing {(recorded.dx, recorded.dy)}; "
+            f"the component's grid has {grid.shape} nodes from {tuple(grid.xy_of_lower_left)}, "
+            f"spacing {(grid.dx, grid.dy)}"
+        )
+    if not np.array_equal(ds["elevation"].values.ravel(), grid.at_node[_ELEVATION]):
+        raise ValueError(f"{where}: it was recorded on another DEM ({_ELEVATION} differs)")
+    expected = _parameter_attrs(flow.parameters, grid.shape)
+    found = {name: value for name, value in ds.attrs.items() if name.startswith(PARAMETER_PREFIX)}
+    differ = [name for name in sorted(expected.keys() | found.keys())
+              if expected.get(name) != found.get(name)]  # fmt: skip
+    for name, (_, values, _) in _parameter_variables(flow.parameters, grid.shape, {}).items():
+        if name not in ds or not np.array_equal(ds[name].values, values):
+            differ.append(name)
+    if differ:
+        raise ValueError(
+            f"{where}: it was recorded with other parameters than the component's: "
+            f"{', '.join(differ)}"
+        )
 
 
 # -- variables ----------------------------------------------------------------
@@ -623,7 +822,8 @@ def write_run(ds, path, *, complevel=4):
 
     Every variable is zlib-compressed (with the shuffle filter); ``time`` is
     the unlimited dimension; ``arrival_time`` keeps NaN as its ``_FillValue``
-    and no other variable has one.
+    and no other variable has one. The file is written as ``<path>.partial``
+    and renamed, so an interrupted write leaves ``path`` as it was.
 
     Parameters
     ----------
@@ -647,9 +847,26 @@ def write_run(ds, path, *, complevel=4):
         encoding[name] = {"_FillValue": fill}
         if variable.ndim > 0 and name not in ds.dims:
             encoding[name].update(zlib=True, shuffle=True, complevel=complevel)
+    unlimited = ("time",) if "time" in ds.dims else None
+    return _replace_atomically(
+        path,
+        lambda partial: ds.to_netcdf(partial, engine="netcdf4", format="NETCDF4",
+                                     encoding=encoding, unlimited_dims=unlimited),
+    )  # fmt: skip
+
+
+def _replace_atomically(path, write):
+    """Call ``write(partial)`` for a file next to ``path``, then rename it to ``path``.
+
+    Returns
+    -------
+    str
+        ``path``.
+    """
     path = os.fspath(path)
-    ds.to_netcdf(path, engine="netcdf4", format="NETCDF4", encoding=encoding,
-                 unlimited_dims=("time",) if "time" in ds.dims else None)  # fmt: skip
+    partial = path + ".partial"
+    write(partial)
+    os.replace(partial, path)
     return path
 
 

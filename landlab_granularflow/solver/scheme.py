@@ -206,6 +206,13 @@ class FiniteVolumeSolver:
         self._pressure_gravity = np.ascontiguousarray(
             terrain.table[kernels.NORMAL_GRAVITY] * terrain.cosine, dtype=self._dtype
         )
+        # The largest driving acceleration along the bed, m/s^2, for the
+        # acceleration bound of the step (see _cfl_step).
+        evolved = self._kind == kernels.ACTIVE
+        driving = np.hypot(
+            terrain.table[kernels.GRAVITY_X][evolved], terrain.table[kernels.GRAVITY_Y][evolved]
+        )
+        self._acceleration = float(driving.max()) if driving.size else 0.0
         # What the sweep reads of the terrain, in the storage precision.
         self._terrain_arrays = tuple(
             np.ascontiguousarray(values, dtype=self._dtype)
@@ -440,13 +447,26 @@ class FiniteVolumeSolver:
         )  # fmt: skip
 
     def _cfl_step(self, remaining, time):
+        """The step: the CFL condition of the state, and an acceleration bound.
+
+        The CFL condition reads the wave speeds at the start of the step; a
+        mass that starts from rest gains ``a dt`` within it, and the second
+        SSP-RK2 stage would then overshoot (and clipping its negative
+        thicknesses would create mass). The step is therefore also kept
+        below ``sqrt(cfl min(dx, dy) / a)``, ``a`` the largest driving
+        acceleration of the bed, so that what a step adds to the speed moves
+        material less than ``cfl`` cells.
+        """
         fastest = self._band_speed.max(axis=0)
         rate = fastest[0] / self._dx + fastest[1] / self._dy
         if not math.isfinite(rate) or fastest.max() > self.speed_limit:
             raise self._instability(time, fastest.max())
         if rate <= 0.0:
             return remaining
-        return min(self.cfl / rate, remaining)
+        dt = self.cfl / rate
+        if self._acceleration > 0.0:
+            dt = min(dt, math.sqrt(self.cfl * min(self._dx, self._dy) / self._acceleration))
+        return min(dt, remaining)
 
     def _stage(self, state, dt, remaining, time, resting=None):
         """One stage from ``state``; returns the step and the outflow rate (m^3/s).
