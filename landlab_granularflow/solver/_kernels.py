@@ -412,7 +412,12 @@ def _update_row(
     evolved cells, and zeros at the other nodes. Every node is computed, so
     that the loop vectorises (skipping the nodes that are not evolved would
     be a branch around the body).
+
+    Returns the number of wet nodes whose thickness the step would have
+    driven below zero (it is clipped): the step was too long for
+    positivity, and the solver takes it again, shorter.
     """
+    overshot = 0
     start = np.uintp(row) * nc
     for col in range(lo, hi):
         i = start + col
@@ -475,7 +480,9 @@ def _update_row(
         acc_x = acc_x - kappa * h * terrain[METRIC_X, i] if wet else acc_x
         acc_y = acc_y - kappa * h * terrain[METRIC_Y, i] if wet else acc_y
 
-        h_new = max(h + dt * d_h, 0.0)
+        h_raw = h + dt * d_h
+        overshot += (h_raw < 0.0) & (h > 0.0) & (kind[i] == ACTIVE)
+        h_new = max(h_raw, 0.0)
         px = qx[i] + dt * (adv_x + acc_x)
         py = qy[i] + dt * (adv_y + acc_y)
         un = px / h_new
@@ -497,6 +504,7 @@ def _update_row(
         predicted[PREDICTED_NORMAL_THICKNESS, i] = (
             terrain[COSINE, i] * h_new if active else 0.0
         )
+    return overshot
 
 
 @nb.njit(inline="always", **_JIT)
@@ -568,6 +576,7 @@ def sweep(
     speeds,
     band_speed,
     band_outflow,
+    band_overshot,
     predicted,
 ):
     """Face fluxes and, with ``update``, the node update of a stage.
@@ -583,7 +592,9 @@ def sweep(
     x and y wave speeds of the faces of the band's nodes (for the CFL
     condition). With ``update``, :func:`_update_row` predicts the tile's
     nodes after ``dt`` into ``predicted`` (shape ``(N_PREDICTED_ROWS,
-    n_nodes)``), and ``band_outflow[band]`` receives the volume flux (m^3/s)
+    n_nodes)``), ``band_overshot[band]`` the number of nodes whose thickness
+    the step drove below zero (see :func:`_update_row`), and
+    ``band_outflow[band]`` receives the volume flux (m^3/s)
     out of the tile through open boundaries. Entries of other bands are not
     written.
 
@@ -610,6 +621,7 @@ def sweep(
         fastest_x = 0.0
         fastest_y = 0.0
         outflow = 0.0
+        overshot = 0
         y_here = _Y_SLOPES
         y_next = _OTHER_Y_SLOPES
         south = _Y_FLUXES
@@ -666,7 +678,7 @@ def sweep(
                         face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
                         face_nu_x, wb, conservative,
                     )  # fmt: skip
-                    _update_row(
+                    overshot += _update_row(
                         band, row, nc, dx, dy, dt, thickness, qx, qy, u, v, kx, ky, kind,
                         terrain, slopes, y_here, fluxes, south, north, static, lock, film,
                         centripetal, seed_form, wb, predicted, lo, hi,
@@ -680,6 +692,7 @@ def sweep(
         band_speed[band, 0] = fastest_x
         band_speed[band, 1] = fastest_y
         band_outflow[band] = outflow
+        band_overshot[band] = overshot
 
 
 @nb.njit(inline="always", **_JIT)

@@ -41,6 +41,9 @@ from . import _kernels as kernels
 from .region import ActiveRegion
 from .region import fill_segments
 
+#: How often a step is halved before the solver gives up on positivity.
+MAX_STEP_HALVINGS = 30
+
 
 class NumericalInstabilityError(RuntimeError):
     """The state became non-finite or ran away; the message says when, where and what.
@@ -173,6 +176,7 @@ class FiniteVolumeSolver:
         n_bands = kernels.band_count(self._n_rows)
         self._band_speed = np.zeros((n_bands, 2))
         self._band_outflow = np.zeros(n_bands)
+        self._band_overshot = np.zeros(n_bands, dtype=np.int64)
         self._scratch = tuple(
             np.zeros(shape) for shape in kernels.scratch_shapes(self._n_rows, self._n_cols)
         )
@@ -364,12 +368,28 @@ class FiniteVolumeSolver:
         return steps, outflow, dt
 
     def _step(self, remaining, time):
+        """One SSP-RK2 step of at most ``remaining`` s; returns its length and outflow.
+
+        The step is chosen from the state at its start (:meth:`_cfl_step`).
+        If a stage would drive a wet cell's thickness below zero (the flow
+        sped up within the step), the step is taken again, half as long:
+        clipping the negative thickness would create mass. The state is
+        untouched until both stages have passed.
+        """
         self._find_region()
         stage = self._stage_state
         state = (self.thickness, self.qx, self.qy)
-        dt, out_first = self._stage(state, None, remaining, time)
-        resting = self._combine(0.0, stage, stage)
-        _, out_second = self._stage(stage, dt, remaining, time, resting)
+        longest = remaining
+        for _ in range(MAX_STEP_HALVINGS):
+            dt, out_first, overshot = self._stage(state, None, longest, time)
+            if not overshot:
+                resting = self._combine(0.0, stage, stage)
+                _, out_second, overshot = self._stage(stage, dt, longest, time, resting)
+            if not overshot:
+                break
+            longest = 0.5 * dt
+        else:
+            raise self._instability(time, float(self._band_speed.max()), positivity=True)
         self._combine(0.5, state, state)
         if self.earth_pressure.carries_history:
             self._carry_coefficients(dt)
@@ -436,14 +456,18 @@ class FiniteVolumeSolver:
         :attr:`u` and :attr:`v` must be those of the state.
         """
         # The kernel writes the bands it visits only.
-        (self._band_outflow if update else self._band_speed).fill(0.0)
+        if update:
+            self._band_outflow.fill(0.0)
+            self._band_overshot.fill(0)
+        else:
+            self._band_speed.fill(0.0)
         kernels.sweep(
             update, self._n_cols, self._dx, self._dy, dt, *state, self.u, self.v,
             self._kx, self._ky, self._kind, *self._terrain_arrays, self._static, lock,
             self.film_thickness, self._centripetal, self._seed_form, self._well_balanced,
             not self._seed_form, self._boundary_nodes, self._boundary_start,
             self._region.bands, self._region.spans, *self._scratch, self._band_speed,
-            self._band_outflow, self._prediction,
+            self._band_outflow, self._band_overshot, self._prediction,
         )  # fmt: skip
 
     def _cfl_step(self, remaining, time):
@@ -469,7 +493,8 @@ class FiniteVolumeSolver:
         return min(dt, remaining)
 
     def _stage(self, state, dt, remaining, time, resting=None):
-        """One stage from ``state``; returns the step and the outflow rate (m^3/s).
+        """One stage from ``state``; returns the step, the outflow rate (m^3/s)
+        and the number of wet cells it would drive below zero thickness.
 
         ``dt`` is None for the first stage of a step, which chooses the step;
         ``resting`` is the number of cells at rest in ``state`` (the first
@@ -501,15 +526,21 @@ class FiniteVolumeSolver:
             self._predict(state, dt, lock=True)
         # The lock never closes a face to an open node: the outflow is the
         # same with or without it.
-        return dt, float(self._band_outflow.sum())
+        return dt, float(self._band_outflow.sum()), int(self._band_overshot.sum())
 
-    def _instability(self, time, fastest):
+    def _instability(self, time, fastest, positivity=False):
         """The error for a state that is not finite or runs away, with where and what."""
         state = np.stack([self.thickness, self.u, self.v])
         broken = ~np.all(np.isfinite(state), axis=0)
         if np.any(broken):
             node = int(np.flatnonzero(broken)[0])
             what = "a non-finite state"
+        elif positivity:
+            node = int(np.argmax(np.hypot(self.u, self.v)))
+            what = (
+                f"no step down to 2^-{MAX_STEP_HALVINGS} of the CFL step keeps the thickness "
+                "positive"
+            )
         else:
             node = int(np.argmax(np.hypot(self.u, self.v)))
             what = f"a wave speed of {fastest:.4g} m/s, above the limit of {self.speed_limit:.4g}"
