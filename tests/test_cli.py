@@ -73,3 +73,23 @@ def test_bad_input_exits_with_a_clear_message(config, capsys, edit, message):
 def test_missing_config_file(tmp_path, capsys):
     assert cli.main(["run", str(tmp_path / "none.toml")]) == cli.BAD_INPUT
     assert "cannot read the configuration" in capsys.readouterr().err
+
+
+def test_ensemble_command(tmp_path, capsys):
+    folder = DEMO_CONFIG.parent
+    text = (
+        DEMO_CONFIG.read_text()
+        .replace('"demo_slope.asc"', f'"{folder / "demo_slope.asc"}"')
+        .replace('"demo_release.asc"', f'"{folder / "demo_release.asc"}"')
+        .replace("duration = 60.0", "duration = 4.0")
+    )
+    config = tmp_path / "ensemble.toml"
+    config.write_text(
+        text + "\n[ensemble]\nmembers = 2\nseed = 3\nmaps = false\n"
+        "[ensemble.parameters]\n"
+        'basal_friction_angle = {distribution = "uniform", low = 20.0, high = 24.0}\n'
+    )
+    assert cli.main(["ensemble", str(config), "--workers", "0", "--quiet"]) == 0
+    with xr.open_dataset(tmp_path / "ensemble-ensemble" / "ensemble.nc") as ds:
+        assert ds.sizes["member"] == 2
+        assert np.all((ds["basal_friction_angle"] >= 20.0) & (ds["basal_friction_angle"] <= 24.0))
