@@ -25,13 +25,11 @@ from .rheology._validate import angle_in_degrees
 from .rheology._validate import positive
 from .solver import ACTIVE
 from .solver import LOOPED
-from .solver import OPEN
 from .solver import WALL
 from .solver import FiniteVolumeSolver
 from .solver import HazardPeaks
 from .solver import NumericalInstabilityError
 from .solver.region import every_node
-from .solver.scheme import looped_partners
 
 #: Default film thickness as a fraction of the thickest release (dem_metric 3.2).
 FILM_FRACTION = 5e-4
@@ -625,14 +623,6 @@ class ShallowGranularFlow(Component):
     def _active_nodes(self):
         return self._grid.status_at_node == NodeStatus.CORE
 
-    def _node_kind(self):
-        status = self._grid.status_at_node
-        kind = np.full(status.shape, OPEN, dtype=np.int8)
-        kind[status == NodeStatus.CORE] = ACTIVE
-        kind[status == NodeStatus.CLOSED] = WALL
-        kind[status == NodeStatus.LOOPED] = LOOPED
-        return kind.reshape(self._grid.shape)
-
     def _vertical_thickness(self):
         depth = self._grid.at_node["granular_flow__depth"]
         if self._solver is None:
@@ -640,16 +630,11 @@ class ShallowGranularFlow(Component):
         return depth / self._solver.terrain.cosine
 
     def _cosine_of_bed(self):
-        return self._build_terrain(self._node_kind()).cosine
+        return self._build_terrain(_terrain.node_kinds(self._grid)).cosine
 
     def _build_terrain(self, kind):
         grid = self._grid
-        z = grid.at_node["topographic__elevation"].reshape(grid.shape)
-        ghosts, partners = looped_partners(kind)
-        if ghosts.size:
-            # A looped node stands for the cell on the opposite edge, bed included.
-            z = z.copy()
-            z.flat[ghosts] = z.flat[partners]
+        z = _terrain.periodic_bed(grid.at_node["topographic__elevation"].reshape(grid.shape), kind)
         if self._reference_slope is None:
             return _terrain.dem_terrain(z, kind, grid.dx, grid.dy, self._gravity)
         return _terrain.reference_plane_terrain(
@@ -662,7 +647,7 @@ class ShallowGranularFlow(Component):
         z = grid.at_node["topographic__elevation"]
         seen = self._geometry_key
         if seen is None or seen[0] != grid.bc_set_code or count_differences(seen[1], z):
-            kind = self._node_kind()
+            kind = _terrain.node_kinds(grid)
             _check_at_nodes(
                 z, np.isfinite(z) | (kind.ravel() == WALL), "topographic__elevation",
                 "finite where the node is not closed (close NoData nodes; read_dem does)",

@@ -58,11 +58,6 @@ from .io.dem import Raster
 from .io.dem import read_raster
 from .io.georeference import georeference_of
 from .rheology._validate import angle_in_degrees
-from .solver import ACTIVE
-from .solver import LOOPED
-from .solver import OPEN
-from .solver import WALL
-from .solver.scheme import looped_partners
 
 #: The values ``thickness_is`` accepts.
 THICKNESS_CONVENTIONS = ("bed_normal", "vertical")
@@ -107,16 +102,9 @@ def slope_cosine(grid, *, reference_slope=None):
     if reference_slope is not None:
         theta = np.radians(float(angle_in_degrees(reference_slope, "reference_slope")))
         return np.full(grid.number_of_nodes, np.cos(theta))
-    status = grid.status_at_node
-    kind = np.select(
-        [status == NodeStatus.CORE, status == NodeStatus.CLOSED, status == NodeStatus.LOOPED],
-        [ACTIVE, WALL, LOOPED],
-        OPEN,
-    ).astype(np.int8)
-    kind = kind.reshape(grid.shape)
-    bed = np.array(grid.at_node["topographic__elevation"], dtype=float).reshape(grid.shape)
-    ghosts, partners = looped_partners(kind)
-    bed.flat[ghosts] = bed.flat[partners]
+    kind = _terrain.node_kinds(grid)
+    elevation = np.asarray(grid.at_node["topographic__elevation"], dtype=float)
+    bed = _terrain.periodic_bed(elevation.reshape(grid.shape), kind)
     # The cosine does not depend on gravity; any positive value will do.
     return _terrain.dem_terrain(bed, kind, grid.dx, grid.dy, 1.0).cosine
 

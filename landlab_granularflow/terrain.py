@@ -26,8 +26,10 @@ harmless.
 from dataclasses import dataclass
 
 import numpy as np
+from landlab import NodeStatus
 
 from .solver import _kernels as kernels
+from .solver.scheme import looped_partners
 
 
 @dataclass(frozen=True)
@@ -62,6 +64,41 @@ class Terrain:
     def cosine(self):
         """Cosine of the bed slope at nodes (1 in reference-plane mode)."""
         return self.table[kernels.COSINE]
+
+
+def node_kinds(grid):
+    """The solver's node kinds of a raster grid's node statuses, shape ``grid.shape``.
+
+    Core nodes are evolved, closed nodes walls, looped nodes periodic, and
+    every other status (fixed value, fixed gradient) an open boundary.
+
+    Examples
+    --------
+    >>> from landlab import RasterModelGrid
+    >>> grid = RasterModelGrid((3, 4))
+    >>> grid.status_at_node[0] = grid.BC_NODE_IS_CLOSED
+    >>> node_kinds(grid)[:2].tolist()
+    [[2, 1, 1, 1], [1, 0, 0, 1]]
+    """
+    status = grid.status_at_node
+    kind = np.full(status.shape, kernels.OPEN, dtype=np.int8)
+    kind[status == NodeStatus.CORE] = kernels.ACTIVE
+    kind[status == NodeStatus.CLOSED] = kernels.WALL
+    kind[status == NodeStatus.LOOPED] = kernels.LOOPED
+    return kind.reshape(grid.shape)
+
+
+def periodic_bed(elevation, kind):
+    """``elevation`` with each looped node given the bed of the cell it stands for.
+
+    Returns the array itself where there is no looped node, else a copy.
+    """
+    ghosts, partners = looped_partners(kind)
+    if not ghosts.size:
+        return elevation
+    bed = elevation.copy()
+    bed.flat[ghosts] = bed.flat[partners]
+    return bed
 
 
 def _padded(values, usable):
