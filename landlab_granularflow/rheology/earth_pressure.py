@@ -9,14 +9,13 @@ A closure is a small object with validated parameters and one method,
 asks for its name, so a new closure is a new subclass and nothing else.
 """
 
-import math
-
 import numba as nb
 import numpy as np
 
 from ..solver.region import fill_segments
 from ..solver.region import segment_bounds
 from ._selectable import Selectable
+from ._tanh import tanh
 from ._validate import angle_in_degrees
 from ._validate import positive
 
@@ -310,26 +309,15 @@ def _scalar_if_single(values):
 
 @nb.njit(inline="always", cache=True)
 def _blend(t, rest, active, passive):
-    if t >= 0.0:
-        return rest - t * (rest - active)
-    return rest - t * (passive - rest)
+    """``K`` a fraction ``|t|`` of the way from ``rest`` to ``active`` (t > 0) or
+    ``passive`` (t < 0); a select, not a branch, so that the kernel vectorises."""
+    return rest - t * ((rest - active) if t >= 0.0 else (passive - rest))
 
 
 @nb.njit(inline="always", cache=True)
-def _switch(scaled_rate):
-    """``tanh`` of the scaled strain rate.
-
-    The call dominates the kernel, so the rates where its value is known
-    skip it: zero (dry cells; ``-0.0`` gives the same K as ``+0.0``) and
-    ``|x| > 20``, where ``tanh(x)`` is exactly ``+-1`` in double precision
-    (it rounds to 1 from ``x = 19.1``), so the results are the same to the
-    bit.
-    """
-    if scaled_rate == 0.0:
-        return 0.0
-    if abs(scaled_rate) > 20.0:
-        return math.copysign(1.0, scaled_rate)
-    return math.tanh(scaled_rate)
+def _switch(strain_rate, scale):
+    """The regularised switch ``tanh(strain_rate / scale)`` (see :mod:`._tanh`)."""
+    return tanh(strain_rate / scale)
 
 
 @nb.njit(parallel=True, cache=True, nogil=True)
@@ -345,18 +333,18 @@ def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky, s
 def _savage_hutter_node(gradients, table, rest, rate, componentwise, kx, ky, i, j):
     """K at node ``i`` from the parameter set ``j``."""
     if componentwise:
-        tx = _switch(gradients[0, i] / rate)
+        tx = _switch(gradients[0, i], rate)
         k_x = _blend(tx, rest[j], table[0, j], table[1, j])
         # The K_y branches follow the K_x actually chosen (AvaFrame's four
         # combinations), interpolated in the same way as K_x.
         wx = 0.5 * (1.0 - tx)
         ky_act = (1.0 - wx) * table[2, j] + wx * table[4, j]
         ky_pas = (1.0 - wx) * table[3, j] + wx * table[5, j]
-        ty = _switch(gradients[3, i] / rate)
+        ty = _switch(gradients[3, i], rate)
         kx[i] = k_x
         ky[i] = _blend(ty, 0.5 * (ky_act + ky_pas), ky_act, ky_pas)
     else:
-        t = _switch((gradients[0, i] + gradients[3, i]) / rate)
+        t = _switch(gradients[0, i] + gradients[3, i], rate)
         k = _blend(t, rest[j], table[0, j], table[1, j])
         kx[i] = k
         ky[i] = k

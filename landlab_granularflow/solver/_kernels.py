@@ -240,15 +240,17 @@ BAND_ROWS = 16
 #: Slots of the slope scratch of a band (four slopes each, see
 #: :func:`_slopes`): x-slopes of the current row, y-slopes of two rows.
 _X_SLOPES, _Y_SLOPES, _OTHER_Y_SLOPES = 0, 4, 8
-#: Slots of the flux scratch of a band (five fluxes each, see
-#: :func:`_face_flux`): x-faces of the current row, y-faces below and above.
-_X_FLUXES, _Y_FLUXES, _OTHER_Y_FLUXES = 0, 5, 10
+#: Slots of the flux scratch of a band (the six values of :func:`_face_flux`
+#: each): x-faces of the current row, y-faces below and above.
+_X_FLUXES, _Y_FLUXES, _OTHER_Y_FLUXES = 0, 6, 12
+#: Offset of the wave speed within a flux slot.
+_SPEED = 5
 
 
 def scratch_shapes(n_rows, n_cols):
-    """Shapes of the slope, flux and speed scratch arrays of :func:`sweep`."""
+    """Shapes of the slope and flux scratch arrays of :func:`sweep`."""
     n_bands = -(-n_rows // BAND_ROWS)
-    return (n_bands, 12, n_cols), (n_bands, 15, n_cols), (n_bands, n_cols)
+    return (n_bands, 12, n_cols), (n_bands, 18, n_cols)
 
 
 def band_count(n_rows):
@@ -304,11 +306,11 @@ def _face_values(
 
 
 @nb.njit(inline="always", **_JIT)
-def _store_row_speeds(
-    speeds, band, slopes, low_slot, high_slot, shift, start, lo, hi, stride,
-    thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb,
+def _store_row_fluxes(
+    fluxes, band, slot, slopes, low_slot, high_slot, shift, start, lo, hi, stride,
+    thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb, conservative,
 ):  # fmt: skip
-    """Wave speeds of the faces ``lo <= col < hi`` along ``stride`` into ``speeds[band]``.
+    """Fluxes and wave speeds of the faces ``lo <= col < hi`` along ``stride`` into a slot.
 
     Face ``col`` lies between nodes ``start + col`` and ``start + col +
     stride``; the slopes of the low node are in ``low_slot`` at ``col``,
@@ -322,30 +324,7 @@ def _store_row_speeds(
             slopes, band, low_slot, high_slot, col, col + shift, low, high,
             thickness, normal, tangent, bed,
         )  # fmt: skip
-        # Only the speed is kept; LLVM drops the rest of the flux arithmetic.
-        speeds[band, col] = _face_flux(
-            kind[low], kind[high], h_l, u_l, t_l, b_l, k_coef[low],
-            h_r, u_r, t_r, b_r, k_coef[high], face_gravity[low], face_nu[low], wb, False,
-        )[5]  # fmt: skip
-
-
-@nb.njit(inline="always", **_JIT)
-def _store_row_fluxes(
-    fluxes, band, slot, slopes, low_slot, high_slot, shift, start, lo, hi, stride,
-    thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb, conservative,
-):  # fmt: skip
-    """Fluxes of the faces ``lo <= col < hi`` along ``stride`` into a flux slot.
-
-    The faces and slopes are as for :func:`_store_row_speeds`.
-    """
-    for col in range(lo, hi):
-        low = start + col
-        high = low + stride
-        h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
-            slopes, band, low_slot, high_slot, col, col + shift, low, high,
-            thickness, normal, tangent, bed,
-        )  # fmt: skip
-        m, fn, ft, pl, ph, _ = _face_flux(
+        m, fn, ft, pl, ph, speed = _face_flux(
             kind[low], kind[high], h_l, u_l, t_l, b_l, k_coef[low],
             h_r, u_r, t_r, b_r, k_coef[high], face_gravity[low], face_nu[low], wb,
             conservative,
@@ -355,14 +334,15 @@ def _store_row_fluxes(
         fluxes[band, slot + 2, col] = ft
         fluxes[band, slot + 3, col] = pl
         fluxes[band, slot + 4, col] = ph
+        fluxes[band, slot + _SPEED, col] = speed
 
 
 @nb.njit(inline="always", **_JIT)
-def _row_max(speeds, band, lo, hi):
-    """Largest of the wave speeds ``lo <= col < hi`` of a row (0 if none)."""
+def _row_max(fluxes, band, slot, lo, hi):
+    """Largest of the wave speeds ``lo <= col < hi`` of a flux slot (0 if none)."""
     largest = 0.0
     for col in range(lo, hi):
-        largest = max(largest, speeds[band, col])
+        largest = max(largest, fluxes[band, slot + _SPEED, col])
     return largest
 
 
@@ -391,12 +371,11 @@ def _face_weight(node, other, static, thickness, film, kind, lock):
 
 
 @nb.njit(inline="always", **_JIT)
-def _update_row(
-    band, row, nc, dx, dy, dt, thickness, qx, qy, u, v, kx, ky, kind, terrain, slopes,
-    y_slot, fluxes, south_slot, north_slot, static, lock, film, centripetal, seed_form,
-    wb, predicted, lo, hi,
+def _rates_of_row(
+    band, row, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, slopes, y_slot, fluxes,
+    south_slot, north_slot, static, lock, film, centripetal, seed_form, wb, predicted, lo, hi,
 ):  # fmt: skip
-    """Predict the nodes ``lo <= col < hi`` of ``row`` after ``dt`` without basal friction.
+    """Rates of change of the nodes ``lo <= col < hi`` of ``row`` without basal friction.
 
     The form B update: ``terrain`` has shape ``(N_TERRAIN_ROWS, n_nodes)``,
     rows as named by the module constants (see
@@ -405,19 +384,15 @@ def _update_row(
     slots, the slopes of its nodes in the slope slots (for the bed step of
     the hydrostatic reconstruction).
 
-    Writes into the rows of ``predicted`` (see :data:`PREDICTED_THICKNESS`)
-    the predicted thickness and momentum, the predicted 3-D speed
-    ``|U| = sqrt(u.G u)``, the basal normal load per unit thickness
-    ``c (g + f_c kappa)_+`` and the predicted bed-normal thickness ``c H`` of
-    evolved cells, and zeros at the other nodes. Every node is computed, so
-    that the loop vectorises (skipping the nodes that are not evolved would
-    be a branch around the body).
-
-    Returns the number of wet nodes whose thickness the step would have
-    driven below zero (it is clipped): the step was too long for
-    positivity, and the solver takes it again, shorter.
+    Writes the rates ``dH/dt``, ``dq_x/dt`` and ``dq_y/dt`` into the
+    thickness and momentum rows of ``predicted`` (see
+    :data:`PREDICTED_THICKNESS`), where :func:`predict` turns them into the
+    state after a step, and the basal normal load per unit thickness ``c (g
+    + f_c kappa)_+``; zeros at nodes that are not evolved. Every node is
+    computed, so that the loop vectorises (skipping the nodes that are not
+    evolved would be a branch around the body). None of it depends on the
+    step, which is chosen from the wave speeds of the same sweep.
     """
-    overshot = 0
     start = np.uintp(row) * nc
     for col in range(lo, hi):
         i = start + col
@@ -480,15 +455,6 @@ def _update_row(
         acc_x = acc_x - kappa * h * terrain[METRIC_X, i] if wet else acc_x
         acc_y = acc_y - kappa * h * terrain[METRIC_Y, i] if wet else acc_y
 
-        h_raw = h + dt * d_h
-        overshot += (h_raw < 0.0) & (h > 0.0) & (kind[i] == ACTIVE)
-        h_new = max(h_raw, 0.0)
-        px = qx[i] + dt * (adv_x + acc_x)
-        py = qy[i] + dt * (adv_y + acc_y)
-        un = px / h_new
-        vn = py / h_new
-        w = un * terrain[SLOPE_X, i] + vn * terrain[SLOPE_Y, i]
-        speed = math.sqrt(un * un + vn * vn + w * w) if h_new > 0.0 else 0.0
         load = max(
             terrain[NORMAL_GRAVITY, i] + centripetal * terrain[COSINE, i] * kappa,
             0.0,
@@ -496,14 +462,47 @@ def _update_row(
         # Stored unconditionally (a conditional store is a branch), zero
         # where the node is not evolved.
         active = kind[i] == ACTIVE
-        predicted[PREDICTED_THICKNESS, i] = h_new if active else 0.0
-        predicted[PREDICTED_QX, i] = px if active else 0.0
-        predicted[PREDICTED_QY, i] = py if active else 0.0
-        predicted[PREDICTED_SPEED, i] = speed if active else 0.0
+        predicted[PREDICTED_THICKNESS, i] = d_h if active else 0.0
+        predicted[PREDICTED_QX, i] = adv_x + acc_x if active else 0.0
+        predicted[PREDICTED_QY, i] = adv_y + acc_y if active else 0.0
         predicted[PREDICTED_NORMAL_LOAD, i] = load if active else 0.0
-        predicted[PREDICTED_NORMAL_THICKNESS, i] = (
-            terrain[COSINE, i] * h_new if active else 0.0
-        )
+
+
+@nb.njit(**_PAR)
+def predict(segments, dt, thickness, qx, qy, kind, terrain, predicted):
+    """The state of the segments' nodes after ``dt``, from the rates :func:`sweep` left.
+
+    Turns the rates in the thickness and momentum rows of ``predicted`` into
+    the predicted thickness (clipped at zero) and momentum, and fills the
+    predicted 3-D speed ``|U| = sqrt(u.G u)`` and bed-normal thickness ``c
+    H`` (zeros at nodes that are not evolved).
+
+    Returns the number of wet evolved cells whose thickness the step would
+    have driven below zero: the step was too long for positivity, and the
+    solver takes it again, shorter.
+    """
+    overshot = 0
+    for s in nb.prange(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        for i in range(first, stop):
+            h = thickness[i]
+            active = kind[i] == ACTIVE
+            h_raw = h + dt * predicted[PREDICTED_THICKNESS, i]
+            overshot += (h_raw < 0.0) & (h > 0.0) & active
+            h_new = max(h_raw, 0.0)
+            px = qx[i] + dt * predicted[PREDICTED_QX, i]
+            py = qy[i] + dt * predicted[PREDICTED_QY, i]
+            un = px / h_new
+            vn = py / h_new
+            w = un * terrain[SLOPE_X, i] + vn * terrain[SLOPE_Y, i]
+            speed = math.sqrt(un * un + vn * vn + w * w) if h_new > 0.0 else 0.0
+            predicted[PREDICTED_THICKNESS, i] = h_new if active else 0.0
+            predicted[PREDICTED_QX, i] = px if active else 0.0
+            predicted[PREDICTED_QY, i] = py if active else 0.0
+            predicted[PREDICTED_SPEED, i] = speed if active else 0.0
+            predicted[PREDICTED_NORMAL_THICKNESS, i] = (
+                terrain[COSINE, i] * h_new if active else 0.0
+            )
     return overshot
 
 
@@ -541,45 +540,12 @@ def _row_outflow(
 
 @nb.njit(**_PAR)
 def sweep(
-    update,
-    n_cols,
-    dx,
-    dy,
-    dt,
-    thickness,
-    qx,
-    qy,
-    u,
-    v,
-    kx,
-    ky,
-    kind,
-    terrain,
-    bed,
-    face_gravity_x,
-    face_gravity_y,
-    face_nu_x,
-    face_nu_y,
-    static,
-    lock,
-    film,
-    centripetal,
-    seed_form,
-    wb,
-    conservative,
-    boundary_nodes,
-    boundary_start,
-    bands,
-    spans,
-    slopes,
-    fluxes,
-    speeds,
-    band_speed,
-    band_outflow,
-    band_overshot,
-    predicted,
-):
-    """Face fluxes and, with ``update``, the node update of a stage.
+    n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
+    face_gravity_y, face_nu_x, face_nu_y, static, lock, film, centripetal, seed_form, wb,
+    conservative, boundary_nodes, boundary_start, bands, spans, slopes, fluxes, band_speed,
+    band_outflow, predicted,
+):  # fmt: skip
+    """Face fluxes, wave speeds and the nodes' rates of change of a stage.
 
     The rows are split into bands of :data:`BAND_ROWS` rows; the sweep
     visits the bands listed in ``bands``, each over its span of columns
@@ -587,22 +553,20 @@ def sweep(
     region, see :mod:`.region`; the span lies within the interior
     columns).
 
-    Without ``update`` only the wave speeds are wanted:
+    :func:`_rates_of_row` writes the rates of change of the tile's nodes
+    into ``predicted`` (shape ``(N_PREDICTED_ROWS, n_nodes)``), where
+    :func:`predict` turns them into the state after a step;
     ``band_speed[band, 0]`` and ``band_speed[band, 1]`` receive the largest
     x and y wave speeds of the faces of the band's nodes (for the CFL
-    condition). With ``update``, :func:`_update_row` predicts the tile's
-    nodes after ``dt`` into ``predicted`` (shape ``(N_PREDICTED_ROWS,
-    n_nodes)``), ``band_overshot[band]`` the number of nodes whose thickness
-    the step drove below zero (see :func:`_update_row`), and
-    ``band_outflow[band]`` receives the volume flux (m^3/s)
-    out of the tile through open boundaries. Entries of other bands are not
-    written.
+    condition, so that a stage needs one sweep whether it chooses the step
+    or not) and ``band_outflow[band]`` the volume flux (m^3/s) out of the
+    tile through open boundaries. Entries of other bands are not written.
 
     A band is swept upwards; each row reconstructs its nodes once per axis
     (``slopes``), computes the fluxes of its x-faces and of the y-faces
     above it (``fluxes``), and updates its nodes from those and the y-fluxes
     below it, kept from the row before. The fluxes never leave the cache.
-    ``slopes``, ``fluxes`` and ``speeds`` are scratch of the shapes
+    ``slopes`` and ``fluxes`` are scratch of the shapes
     :func:`scratch_shapes` gives.
     """
     n_rows = thickness.size // n_cols
@@ -621,7 +585,6 @@ def sweep(
         fastest_x = 0.0
         fastest_y = 0.0
         outflow = 0.0
-        overshot = 0
         y_here = _Y_SLOPES
         y_next = _OTHER_Y_SLOPES
         south = _Y_FLUXES
@@ -629,8 +592,9 @@ def sweep(
         _store_row_slopes(
             slopes, band, y_here, first, n_rows, nc, nc, thickness, v, u, bed, kind, wb, lo, hi
         )  # fmt: skip
-        if update and first > 0:
-            # The y-faces below the band, for the update of its first row.
+        if first > 0:
+            # The y-faces below the band, for the update of its first row
+            # (their speeds are the previous band's).
             _store_row_slopes(
                 slopes, band, y_next, first - 1, n_rows, nc, nc, thickness, v, u, bed, kind,
                 wb, lo, hi,
@@ -640,59 +604,46 @@ def sweep(
                 np.uintp(first - 1) * nc, lo, hi, nc, thickness, v, u, bed, ky, kind,
                 face_gravity_y, face_nu_y, wb, conservative,
             )  # fmt: skip
-        for row in range(first, last):
+        # The last row of the raster is perimeter: nothing above it, and
+        # its x-faces join nodes that are not evolved.
+        for row in range(first, min(last, n_rows - 1)):
             start = np.uintp(row) * nc
-            has_north = row < n_rows - 1
             _store_row_slopes(
                 slopes, band, _X_SLOPES, row, n_rows, nc, _ONE, thickness, u, v, bed, kind, wb,
                 slope_lo, slope_hi,
             )  # fmt: skip
-            if has_north:
-                _store_row_slopes(
-                    slopes, band, y_next, row + 1, n_rows, nc, nc, thickness, v, u, bed,
-                    kind, wb, lo, hi,
-                )  # fmt: skip
-            if not update:
-                _store_row_speeds(
-                    speeds, band, slopes, _X_SLOPES, _X_SLOPES, _ONE, start, face_lo, hi, _ONE,
-                    thickness, u, v, bed, kx, kind, face_gravity_x, face_nu_x, wb,
-                )  # fmt: skip
-                fastest_x = max(fastest_x, _row_max(speeds, band, face_lo, hi))
-                if has_north:
-                    _store_row_speeds(
-                        speeds, band, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
-                        thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb,
-                    )  # fmt: skip
-                    fastest_y = max(fastest_y, _row_max(speeds, band, lo, hi))
-            elif has_north:
-                # The y-faces above this row (below the next one), and for
-                # interior rows the x-faces and the node update.
+            _store_row_slopes(
+                slopes, band, y_next, row + 1, n_rows, nc, nc, thickness, v, u, bed, kind, wb,
+                lo, hi,
+            )  # fmt: skip
+            # The y-faces above this row (below the next one), and for
+            # interior rows the x-faces and the rates of change.
+            _store_row_fluxes(
+                fluxes, band, north, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
+                thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb, conservative,
+            )  # fmt: skip
+            fastest_y = max(fastest_y, _row_max(fluxes, band, north, lo, hi))
+            if row > 0:
                 _store_row_fluxes(
-                    fluxes, band, north, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
-                    thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb,
-                    conservative,
+                    fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
+                    face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
+                    face_nu_x, wb, conservative,
                 )  # fmt: skip
-                if row > 0:
-                    _store_row_fluxes(
-                        fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
-                        face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
-                        face_nu_x, wb, conservative,
-                    )  # fmt: skip
-                    overshot += _update_row(
-                        band, row, nc, dx, dy, dt, thickness, qx, qy, u, v, kx, ky, kind,
-                        terrain, slopes, y_here, fluxes, south, north, static, lock, film,
-                        centripetal, seed_form, wb, predicted, lo, hi,
-                    )  # fmt: skip
-                    outflow += _row_outflow(
-                        band, row, nc, dx, dy, kind, fluxes, south, north, boundary_nodes,
-                        boundary_start, lo, hi,
-                    )  # fmt: skip
+                fastest_x = max(fastest_x, _row_max(fluxes, band, _X_FLUXES, face_lo, hi))
+                _rates_of_row(
+                    band, row, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, slopes,
+                    y_here, fluxes, south, north, static, lock, film, centripetal, seed_form,
+                    wb, predicted, lo, hi,
+                )  # fmt: skip
+                outflow += _row_outflow(
+                    band, row, nc, dx, dy, kind, fluxes, south, north, boundary_nodes,
+                    boundary_start, lo, hi,
+                )  # fmt: skip
             y_here, y_next = y_next, y_here
             south, north = north, south
         band_speed[band, 0] = fastest_x
         band_speed[band, 1] = fastest_y
         band_outflow[band] = outflow
-        band_overshot[band] = overshot
 
 
 @nb.njit(inline="always", **_JIT)

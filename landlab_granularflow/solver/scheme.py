@@ -15,7 +15,8 @@ One stage (spec section 5, ``dem_metric.md`` section 3.2):
    (see :meth:`FiniteVolumeSolver._stage`);
 2. velocity gradients and earth-pressure coefficients, if the closure needs
    them;
-3. limited reconstruction and Rusanov fluxes on every face;
+3. limited reconstruction and Rusanov fluxes on every face, and the wave
+   speeds that choose the step in the first stage;
 4. node update without friction, the forces projected by ``G^-1``;
 5. basal friction as an implicit projection of the predicted momentum;
 6. the static-face lock: faces between cells that friction holds at rest
@@ -24,9 +25,11 @@ One stage (spec section 5, ``dem_metric.md`` section 3.2):
 7. SSP-RK2 combination, and the velocities of the combined state.
 
 Steps 3 and 4 are one pass, :func:`._kernels.sweep`, which keeps the fluxes
-of a few rows in cache instead of storing them; the first stage of a step
-runs a speeds-only sweep before it, for the CFL step. Every array the time
-loop touches is allocated in the constructor; the kernels allocate nothing.
+of a few rows in cache instead of storing them and leaves each node's rate
+of change, which does not depend on the step, so that the first stage of a
+step chooses the step from the wave speeds of its own sweep;
+:func:`._kernels.predict` then applies the step. Every array the time loop
+touches is allocated in the constructor; the kernels allocate nothing.
 
 Every step visits only the tiles near material, the
 :class:`~.region.ActiveRegion`, found again before each step; its results
@@ -176,7 +179,6 @@ class FiniteVolumeSolver:
         n_bands = kernels.band_count(self._n_rows)
         self._band_speed = np.zeros((n_bands, 2))
         self._band_outflow = np.zeros(n_bands)
-        self._band_overshot = np.zeros(n_bands, dtype=np.int64)
         self._scratch = tuple(
             np.zeros(shape) for shape in kernels.scratch_shapes(self._n_rows, self._n_cols)
         )
@@ -322,7 +324,7 @@ class FiniteVolumeSolver:
         self._find_region()
         self._update_velocity(*state)
         self._coefficients(state)
-        self._sweep(state, 0.0, update=False, lock=False)
+        self._sweep(state, lock=False)
         return self._cfl_step(math.inf, math.nan)
 
     def advance(self, duration, *, start_time=0.0, peaks=None):
@@ -449,25 +451,22 @@ class FiniteVolumeSolver:
                 self._ghosts, self._partners, *state, self.u, self.v, self._kx, self._ky
             )
 
-    def _sweep(self, state, dt, *, update, lock):
-        """Face fluxes of ``state`` and, with ``update``, its prediction after ``dt``.
+    def _sweep(self, state, *, lock):
+        """Face fluxes, wave speeds and rates of change of ``state``.
 
         See :func:`._kernels.sweep`; the coefficients and the velocities in
         :attr:`u` and :attr:`v` must be those of the state.
         """
         # The kernel writes the bands it visits only.
-        if update:
-            self._band_outflow.fill(0.0)
-            self._band_overshot.fill(0)
-        else:
-            self._band_speed.fill(0.0)
+        self._band_outflow.fill(0.0)
+        self._band_speed.fill(0.0)
         kernels.sweep(
-            update, self._n_cols, self._dx, self._dy, dt, *state, self.u, self.v,
-            self._kx, self._ky, self._kind, *self._terrain_arrays, self._static, lock,
-            self.film_thickness, self._centripetal, self._seed_form, self._well_balanced,
-            not self._seed_form, self._boundary_nodes, self._boundary_start,
-            self._region.bands, self._region.spans, *self._scratch, self._band_speed,
-            self._band_outflow, self._band_overshot, self._prediction,
+            self._n_cols, self._dx, self._dy, state[0], self.u, self.v, self._kx, self._ky,
+            self._kind, *self._terrain_arrays, self._static, lock, self.film_thickness,
+            self._centripetal, self._seed_form, self._well_balanced, not self._seed_form,
+            self._boundary_nodes, self._boundary_start, self._region.bands,
+            self._region.spans, *self._scratch, self._band_speed, self._band_outflow,
+            self._prediction,
         )  # fmt: skip
 
     def _cfl_step(self, remaining, time):
@@ -509,10 +508,10 @@ class FiniteVolumeSolver:
             # change the results in films, so the first stage keeps it.
             resting = self._update_velocity(thickness, qx, qy)
         self._coefficients(state)
+        self._sweep(state, lock=False)
         if dt is None:
-            self._sweep(state, 0.0, update=False, lock=False)
             dt = self._cfl_step(remaining, time)
-        self._predict(state, dt, lock=False)
+        overshot = self._predict(state, dt)
         if resting:
             self._static_count = kernels.mark_static(
                 self.segments, thickness, qx, qy, self._factor, self._kind,
@@ -523,10 +522,11 @@ class FiniteVolumeSolver:
             fill_segments(self._static, 0, self.segments)
             self._static_count = 0
         if self._static_count:
-            self._predict(state, dt, lock=True)
+            self._sweep(state, lock=True)
+            overshot = self._predict(state, dt)
         # The lock never closes a face to an open node: the outflow is the
         # same with or without it.
-        return dt, float(self._band_outflow.sum()), int(self._band_overshot.sum())
+        return dt, float(self._band_outflow.sum()), overshot
 
     def _instability(self, time, fastest, positivity=False):
         """The error for a state that is not finite or runs away, with where and what."""
@@ -553,13 +553,20 @@ class FiniteVolumeSolver:
             node,
         )
 
-    def _predict(self, state, dt, lock):
-        """Node update and friction factor."""
-        self._sweep(state, dt, update=True, lock=lock)
+    def _predict(self, state, dt):
+        """The prediction after ``dt`` from the last sweep's rates, and its friction factor.
+
+        Returns the number of wet cells the step would drive below zero
+        thickness (see :func:`._kernels.predict`).
+        """
+        overshot = kernels.predict(
+            self.segments, dt, *state, self._kind, self._terrain_arrays[0], self._prediction
+        )
         self.basal_friction.friction_factor(
             self._speed, self._normal_load, self._normal_thickness, dt, self._factor,
             self.segments,
         )
+        return overshot
 
 
 def looped_partners(kind):
