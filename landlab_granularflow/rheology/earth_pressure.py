@@ -30,6 +30,10 @@ class EarthPressure(Selectable):
     needs_velocity_gradients : bool
         If True the solver computes the velocity gradients every stage and
         passes them to :meth:`coefficients`.
+    needs_shear_rates : bool
+        If False the closure reads only the normal strain rates ``du/dx``
+        and ``dv/dy`` of the gradients (rows 0 and 3), and the solver leaves
+        rows 1 and 2 unfilled.
     needs_thickness : bool
         If True :meth:`coefficients` also receives the vertical thickness
         ``H`` and ``g_p``, the basal pressure per unit bulk density and
@@ -44,6 +48,7 @@ class EarthPressure(Selectable):
     """
 
     needs_velocity_gradients = False
+    needs_shear_rates = True
     needs_thickness = False
     carries_history = False
     registry = {}
@@ -231,6 +236,7 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     """
 
     needs_velocity_gradients = True
+    needs_shear_rates = False
     _SWITCHES = {"divergence": 0, "componentwise": 1}
 
     def __init__(
@@ -322,11 +328,18 @@ def _switch(strain_rate, scale):
 
 @nb.njit(parallel=True, cache=True, nogil=True)
 def _savage_hutter_kernel(gradients, table, rest, rate, componentwise, kx, ky, segments):
-    stride = 0 if table.shape[1] == 1 else 1  # one parameter set, or one per node
+    # One parameter set, or one per node (a map of delta). The loops differ
+    # only in the parameter index; the first keeps it constant, so that the
+    # coefficients are loaded once instead of once per node.
+    one_set = table.shape[1] == 1
     for k in nb.prange(segments.shape[0]):
         start, stop = segment_bounds(segments, k)
-        for i in range(start, stop):
-            _savage_hutter_node(gradients, table, rest, rate, componentwise, kx, ky, i, i * stride)
+        if one_set:
+            for i in range(start, stop):
+                _savage_hutter_node(gradients, table, rest, rate, componentwise, kx, ky, i, 0)
+        else:
+            for i in range(start, stop):
+                _savage_hutter_node(gradients, table, rest, rate, componentwise, kx, ky, i, i)
 
 
 @nb.njit(inline="always", cache=True)

@@ -68,6 +68,7 @@ class Hungr(EarthPressure, name="hungr"):
     """
 
     needs_velocity_gradients = True
+    needs_shear_rates = False
     carries_history = True
 
     def __init__(

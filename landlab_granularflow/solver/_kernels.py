@@ -715,11 +715,37 @@ def _wet(i, thickness, kind, film):
     return (kind[i] == ACTIVE) & (thickness[i] > film)
 
 
+@nb.njit(inline="always", **_JIT)
+def _gradients_at(i, nc, dx, dy, thickness, u, v, kind, film):
+    """``du/dx, du/dy, dv/dx, dv/dy`` at node ``i`` (see :func:`velocity_gradients`)."""
+    dry = (kind[i] != ACTIVE) | (thickness[i] <= film)
+    west = _wet(i - _ONE, thickness, kind, film)
+    east = _wet(i + _ONE, thickness, kind, film)
+    south = _wet(i - nc, thickness, kind, film)
+    north = _wet(i + nc, thickness, kind, film)
+    du_dx = _derivative(u, i, _ONE, dx, west, east)
+    du_dy = _derivative(u, i, nc, dy, south, north)
+    dv_dx = _derivative(v, i, _ONE, dx, west, east)
+    dv_dy = _derivative(v, i, nc, dy, south, north)
+    return (
+        0.0 if dry else du_dx,
+        0.0 if dry else du_dy,
+        0.0 if dry else dv_dx,
+        0.0 if dry else dv_dy,
+    )
+
+
 @nb.njit(**_PAR)
-def velocity_gradients(segments, n_cols, dx, dy, thickness, u, v, kind, film, gradients):
+def velocity_gradients(
+    segments, n_cols, dx, dy, thickness, u, v, kind, film, shear, gradients
+):  # fmt: skip
     """Velocity gradients at the segments' wet evolved nodes, ``gradients[0:4]
     = du/dx, du/dy, dv/dx, dv/dy``; central, one-sided next to dry or
     non-evolved nodes, zero at dry nodes.
+
+    Without ``shear`` only the normal rates ``du/dx`` and ``dv/dy`` are
+    written (rows 0 and 3), for closures that read no more: the pass is
+    bound by memory traffic, and two rows fewer are a third of it.
 
     The segments hold interior nodes only (the perimeter is never evolved),
     so every neighbour exists.
@@ -727,20 +753,24 @@ def velocity_gradients(segments, n_cols, dx, dy, thickness, u, v, kind, film, gr
     nc = np.uintp(n_cols)
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
-        for i in range(first, stop):
-            dry = (kind[i] != ACTIVE) | (thickness[i] <= film)
-            west = _wet(i - _ONE, thickness, kind, film)
-            east = _wet(i + _ONE, thickness, kind, film)
-            south = _wet(i - nc, thickness, kind, film)
-            north = _wet(i + nc, thickness, kind, film)
-            du_dx = _derivative(u, i, _ONE, dx, west, east)
-            du_dy = _derivative(u, i, nc, dy, south, north)
-            dv_dx = _derivative(v, i, _ONE, dx, west, east)
-            dv_dy = _derivative(v, i, nc, dy, south, north)
-            gradients[0, i] = 0.0 if dry else du_dx
-            gradients[1, i] = 0.0 if dry else du_dy
-            gradients[2, i] = 0.0 if dry else dv_dx
-            gradients[3, i] = 0.0 if dry else dv_dy
+        # Two loops rather than a branch on ``shear`` around the stores,
+        # which would keep the loop from vectorising.
+        if shear:
+            for i in range(first, stop):
+                du_dx, du_dy, dv_dx, dv_dy = _gradients_at(
+                    i, nc, dx, dy, thickness, u, v, kind, film
+                )
+                gradients[0, i] = du_dx
+                gradients[1, i] = du_dy
+                gradients[2, i] = dv_dx
+                gradients[3, i] = dv_dy
+        else:
+            for i in range(first, stop):
+                du_dx, _, _, dv_dy = _gradients_at(
+                    i, nc, dx, dy, thickness, u, v, kind, film
+                )
+                gradients[0, i] = du_dx
+                gradients[3, i] = dv_dy
 
 
 @nb.njit(**_PAR)
@@ -773,7 +803,11 @@ def combine_stage(
     ``keep`` is 0 for the first SSP-RK2 stage and 1/2 for the second. The
     desingularised velocities of the combined state go to ``u`` and ``v``
     (and its momentum is reset to ``H u``, see :func:`_desingularised`), so
-    that the next stage and the hazard maps find them ready.
+    that the next stage and the hazard maps find them ready. The state at
+    the end of a step (``keep > 0``) is desingularised twice: a no-op to
+    round-off where ``H >= eps``, but in films it damps ``u`` a second time,
+    as the scheme has always done (the first stage of a step once
+    desingularised its state again).
 
     Nodes that are not evolved hold no material: their state is set to zero
     (which it already is) rather than skipped, so that the loop has no
@@ -799,6 +833,11 @@ def combine_stage(
             px = moving * (keep * qx_old[i] + (1.0 - keep) * f * qx_new[i])
             py = moving * (keep * qy_old[i] + (1.0 - keep) * f * qy_new[i])
             ui, vi, pxi, pyi = _desingularised(h, px, py, film4)
+            # Both computed and one kept, so that the loop has no branch.
+            uj, vj, pxj, pyj = _desingularised(h, pxi, pyi, film4)
+            twice = keep > 0.0
+            ui, vi = (uj if twice else ui), (vj if twice else vi)
+            pxi, pyi = (pxj if twice else pxi), (pyj if twice else pyi)
             thickness[i] = h if active else 0.0
             qx[i] = pxi if active else 0.0
             qy[i] = pyi if active else 0.0

@@ -10,9 +10,8 @@ scratch arrays of a stage, and the time loop. Geometry comes from a
 One stage (spec section 5, ``dem_metric.md`` section 3.2):
 
 1. desingularised velocities ``u = q / H`` (Kurganov-Petrova): the SSP-RK2
-   combination (step 7) leaves those of its result ready, and the first
-   stage of a step applies the desingularisation to its state once more
-   (see :meth:`FiniteVolumeSolver._stage`);
+   combination (step 7) leaves those of its result ready (see
+   :func:`._kernels.combine_stage`);
 2. velocity gradients and earth-pressure coefficients, if the closure needs
    them;
 3. limited reconstruction and Rusanov fluxes on every face, and the wave
@@ -204,6 +203,8 @@ class FiniteVolumeSolver:
             self._boundary_nodes, np.arange(self._n_rows + 1) * self._n_cols
         )
         self._ghosts, self._partners = looped_partners(kind)
+        # Cells at rest in the state (None: not known, see _stage).
+        self._resting = None
         if hasattr(self, "_region"):
             self._region.set_tracking(self._track_region and not self._ghosts.size)
         self.terrain = terrain
@@ -284,7 +285,9 @@ class FiniteVolumeSolver:
         np.multiply(self.thickness, np.where(active, u, 0.0), out=self.qx)
         np.multiply(self.thickness, np.where(active, v, 0.0), out=self.qy)
         self._find_region(everywhere=True)
+        # Twice, as every step leaves its state (see kernels.combine_stage).
         self._update_velocity(self.thickness, self.qx, self.qy)
+        self._resting = self._update_velocity(self.thickness, self.qx, self.qy)
 
     def checkpoint(self):
         """The exact state, for a restart: a dict of arrays (copies).
@@ -307,6 +310,7 @@ class FiniteVolumeSolver:
         for stage in self._stage_state:
             stage.fill(0.0)
         self._find_region(everywhere=True)
+        self._resting = None
 
     def _find_region(self, everywhere=False):
         self._region.find(
@@ -321,8 +325,9 @@ class FiniteVolumeSolver:
     def stable_time_step(self):
         """Largest step (s) that the CFL condition allows for the current state."""
         state = (self.thickness, self.qx, self.qy)
+        # The velocities of the state are in u and v (set_state, restore and
+        # every step leave them), so asking for the step changes nothing.
         self._find_region()
-        self._update_velocity(*state)
         self._coefficients(state)
         self._sweep(state, lock=False)
         return self._cfl_step(math.inf, math.nan)
@@ -383,7 +388,7 @@ class FiniteVolumeSolver:
         state = (self.thickness, self.qx, self.qy)
         longest = remaining
         for _ in range(MAX_STEP_HALVINGS):
-            dt, out_first, overshot = self._stage(state, None, longest, time)
+            dt, out_first, overshot = self._stage(state, None, longest, time, self._resting)
             if not overshot:
                 resting = self._combine(0.0, stage, stage)
                 _, out_second, overshot = self._stage(stage, dt, longest, time, resting)
@@ -392,7 +397,7 @@ class FiniteVolumeSolver:
             longest = 0.5 * dt
         else:
             raise self._instability(time, float(self._band_speed.max()), positivity=True)
-        self._combine(0.5, state, state)
+        self._resting = self._combine(0.5, state, state)
         if self.earth_pressure.carries_history:
             self._carry_coefficients(dt)
         return dt, 0.5 * dt * (out_first + out_second)
@@ -401,7 +406,8 @@ class FiniteVolumeSolver:
         """Move history coefficients with the flow, then strain them (see EarthPressure)."""
         kernels.velocity_gradients(
             self.segments, self._n_cols, self._dx, self._dy, self.thickness, self.u, self.v,
-            self._kind, self.film_thickness, self._gradients,
+            self._kind, self.film_thickness, self.earth_pressure.needs_shear_rates,
+            self._gradients,
         )  # fmt: skip
         kernels.carry_coefficients(
             self.segments, self._n_cols, self._dx, self._dy, dt, self.thickness, self.u,
@@ -437,7 +443,8 @@ class FiniteVolumeSolver:
         if self.earth_pressure.needs_velocity_gradients:
             kernels.velocity_gradients(
                 self.segments, self._n_cols, self._dx, self._dy, thickness, self.u, self.v,
-                self._kind, self.film_thickness, self._gradients,
+                self._kind, self.film_thickness, self.earth_pressure.needs_shear_rates,
+                self._gradients,
             )  # fmt: skip
         if self.earth_pressure.needs_thickness:
             self.earth_pressure.coefficients(
@@ -491,28 +498,22 @@ class FiniteVolumeSolver:
             dt = min(dt, math.sqrt(self.cfl * min(self._dx, self._dy) / self._acceleration))
         return min(dt, remaining)
 
-    def _stage(self, state, dt, remaining, time, resting=None):
+    def _stage(self, state, dt, remaining, time, resting):
         """One stage from ``state``; returns the step, the outflow rate (m^3/s)
         and the number of wet cells it would drive below zero thickness.
 
         ``dt`` is None for the first stage of a step, which chooses the step;
-        ``resting`` is the number of cells at rest in ``state`` (the first
-        stage counts them itself).
+        ``resting`` is the number of cells at rest in ``state``, or None if
+        not known (after a restore), which costs a pass of
+        :func:`._kernels.mark_static`.
         """
         thickness, qx, qy = state
-        if dt is None:
-            # The step's state is already desingularised (by set_state or the
-            # last combination); desingularising it again is a no-op to
-            # round-off where H >= eps, but in films it damps u a second
-            # time. The scheme has always done so, and dropping it would
-            # change the results in films, so the first stage keeps it.
-            resting = self._update_velocity(thickness, qx, qy)
         self._coefficients(state)
         self._sweep(state, lock=False)
         if dt is None:
             dt = self._cfl_step(remaining, time)
         overshot = self._predict(state, dt)
-        if resting:
+        if resting is None or resting:
             self._static_count = kernels.mark_static(
                 self.segments, thickness, qx, qy, self._factor, self._kind,
                 self.film_thickness, self._static,
