@@ -16,9 +16,14 @@ and of one node lives in small inlined functions, shared by both axes, so
 that each numerical step has exactly one implementation.
 
 One stage is :func:`sweep` over bands of rows: it reconstructs a row's nodes
-once per axis, computes the fluxes of the row's faces into per-band scratch
-rows and updates the row's nodes from them, so the fluxes never leave the
-cache (the CFL step of a first stage needs a speeds-only sweep before).
+once per axis, computes the fluxes and wave speeds of the row's faces into
+per-band scratch rows and the row's rates of change from them, so the
+fluxes never leave the cache; :func:`predict` then applies the step, which
+the first stage of a step chooses from the wave speeds of the same sweep.
+Outside the sweep a step is bound by memory traffic rather than arithmetic
+(about 1.5 kB a node a step in double precision, against some 40 GB/s on
+the machine of ``benchmarks/README.md``), so the node passes are few and
+read and write only what they need.
 
 How the kernels are written for speed (measured with ``benchmarks/throughput.py``); the
 results are bitwise those of plain scalar loops:
@@ -36,6 +41,10 @@ results are bitwise those of plain scalar loops:
   y``), stores are unconditional. Loops that read neighbours run over
   interior nodes only: the perimeter is never evolved (``FiniteVolumeSolver``
   checks it), so the neighbours exist and no unsigned index can underflow.
+* **No branch on a flag around stores**, even a loop-invariant one: it kept
+  the loop from vectorising (hence the two loops of
+  :func:`velocity_gradients`); nor a boolean returned in a tuple of floats
+  by an inlined function, which did the same to the sweep.
 * **Inner loops carry no floating-point reduction** (a sum or maximum cannot
   be vectorised without reassociating it): the wave speeds of a row are
   reduced in a separate short loop, the outflow summed per row over the few
