@@ -140,6 +140,29 @@ def test_advances_exactly_dt_and_tracks_time():
     assert flow.elapsed_time == pytest.approx(2.1, abs=1e-15)
 
 
+def test_asking_for_the_time_step_changes_nothing():
+    """calc_time_step is a query: the run is the same to the bit with or without it
+    (it once desingularised the state again, which damps the films at the edges)."""
+
+    def run(ask):
+        grid = make_grid((12, 16))
+        grid.at_node["topographic__elevation"][:] = -0.6 * grid.x_of_node
+        depth = grid.at_node["granular_flow__depth"]
+        depth[grid.core_nodes] = np.exp(-((grid.x_of_node[grid.core_nodes] - 4.0) ** 2))
+        flow = ShallowGranularFlow(grid, basal_friction_angle=15.0)
+        for _ in range(5):
+            if ask:
+                flow.calc_time_step()
+            flow.run_one_step(0.3)
+        names = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
+        return [grid.at_node[name].copy() for name in names]
+
+    films = run(False)[0]
+    assert np.any((films > 0.0) & (films < 1e-3))
+    for asked, not_asked in zip(run(True), run(False), strict=True):
+        np.testing.assert_array_equal(asked, not_asked)
+
+
 def test_dry_grid_is_a_no_op():
     grid = make_grid()
     flow = ShallowGranularFlow(grid)

@@ -504,7 +504,7 @@ class FiniteVolumeSolver:
 
         ``dt`` is None for the first stage of a step, which chooses the step;
         ``resting`` is the number of cells at rest in ``state``, or None if
-        not known (after a restore), which costs a pass of
+        not known (after a restore or a change of geometry), which costs a pass of
         :func:`._kernels.mark_static`.
         """
         thickness, qx, qy = state
