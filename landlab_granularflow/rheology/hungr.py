@@ -67,7 +67,9 @@ class Hungr(EarthPressure, name="hungr"):
     (1.414, 0.6317)
     """
 
-    needs_velocity_gradients = True
+    # The stages need no gradients (K is carried); the solver computes them
+    # for evolve after each step, the normal rates only.
+    needs_velocity_gradients = False
     needs_shear_rates = False
     carries_history = True
 
