@@ -72,8 +72,23 @@ class Georeference:
     @property
     def is_geographic(self):
         """True if the CRS is known to be geographic (coordinates in degrees)."""
-        crs = (self.crs or "").lstrip().upper()
-        return crs.startswith(_GEOGRAPHIC_WKT) or crs == "EPSG:4326"
+        return names_geographic_crs(self.crs)
+
+
+def names_geographic_crs(crs):
+    """True if a CRS string is known to be geographic: EPSG:4326 or a geographic WKT.
+
+    Read from the text alone, without a projection library.
+
+    Examples
+    --------
+    >>> names_geographic_crs("EPSG:4326"), names_geographic_crs("EPSG:2056")
+    (True, False)
+    >>> names_geographic_crs('GEOGCS["WGS 84", ...]'), names_geographic_crs(None)
+    (True, False)
+    """
+    text = (crs or "").lstrip().upper()
+    return text.startswith(_GEOGRAPHIC_WKT) or text == "EPSG:4326"
 
 
 def set_crs(grid, crs):

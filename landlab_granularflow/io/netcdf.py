@@ -79,6 +79,9 @@ import xarray as xr
 from landlab import RasterModelGrid
 
 from ..component import ShallowGranularFlow
+from .georeference import georeference_of
+from .georeference import names_geographic_crs
+from .georeference import set_crs
 
 #: Fields recorded by default.
 DEFAULT_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
@@ -211,7 +214,7 @@ class Recorder:
         self._flow = flow
         self._interval = _checked_interval(interval)
         self._fields = _checked_fields(flow.grid, fields)
-        self._crs = _crs_of(flow.grid) if crs is None else crs
+        self._crs = georeference_of(flow.grid).crs if crs is None else crs
         self._grid_mapping = _crs_variable(self._crs)  # checks it early
         self._path = None if path is None else os.fspath(path)
         self._working = None if path is None else self._path + ".working"
@@ -755,19 +758,6 @@ def run_parameters(ds):
 # -- coordinate reference system ----------------------------------------------
 
 
-def _crs_of(grid):
-    """The CRS the georeference module keeps with the grid, or None."""
-    try:
-        from .georeference import georeference_of
-    except ImportError:
-        try:
-            from .dem import georeference_of
-        except ImportError:
-            return None
-    found = georeference_of(grid)
-    return getattr(found, "crs", found)
-
-
 def _as_pyproj(crs):
     try:
         import pyproj
@@ -787,8 +777,7 @@ def _is_geographic(crs):
     parsed = _as_pyproj(crs)
     if parsed is not None:
         return bool(parsed.is_geographic)
-    text = str(crs).lstrip().upper()
-    return text.startswith(("GEOGCS", "GEOGCRS", "GEODCRS")) or text == "EPSG:4326"
+    return names_geographic_crs(str(crs))
 
 
 def _crs_variable(crs):
@@ -902,8 +891,8 @@ def dataset_to_grid(ds, time=-1):
     Returns
     -------
     RasterModelGrid
-        With the node statuses, the CRS (where the dataset has one and
-        :mod:`~landlab_granularflow.io.georeference` is present) and at-node
+        With the node statuses, the CRS (where the dataset has one, see
+        :mod:`~landlab_granularflow.io.georeference`) and at-node
         fields for every variable with a ``landlab_field`` attribute: the
         recorded fields at that frame, the topography and the hazard maps
         (which are those of the end of the run, whatever the frame).
@@ -937,7 +926,7 @@ def dataset_to_grid(ds, time=-1):
         values = variable.transpose("y", "x").values.ravel().copy()
         grid.add_field(field, values, at="node", units=variable.attrs.get("units"), clobber=True)
     if "crs" in ds and "landlab_crs" in ds["crs"].attrs:
-        _restore_crs(grid, ds["crs"].attrs["landlab_crs"])
+        set_crs(grid, ds["crs"].attrs["landlab_crs"])
     return grid
 
 
@@ -973,11 +962,3 @@ def _frame_index(ds, time):
             f"time={time!r} s is not a recorded time; recorded: {ds['time'].values.tolist()}"
         )
     return int(matches[0])
-
-
-def _restore_crs(grid, crs):
-    try:
-        from .georeference import set_crs
-    except ImportError:
-        return
-    set_crs(grid, crs)
