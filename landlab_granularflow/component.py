@@ -695,8 +695,11 @@ class ShallowGranularFlow(Component):
         grid = self._grid
         fields = [grid.at_node[name] for name in STATE_FIELDS]
         solver = self._solver
+        # The state is dry outside the active region, except at looped
+        # nodes, which hold copies of the cells they stand for.
+        segments = every_node(solver.thickness.size) if solver.has_looped_nodes else solver.segments
         if self._synced and not count_state_differences(
-            *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v
+            segments, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v
         ):
             return
         depth = fields[0]

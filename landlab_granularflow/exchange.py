@@ -32,27 +32,50 @@ def count_differences(values, other):
     return count
 
 
+@nb.njit(inline="always", cache=True, nogil=True)
+def _holds_material(depth, x_velocity, y_velocity, i):
+    """True where a field holds something other than the dry state (or a NaN)."""
+    return (depth[i] != 0.0) | (x_velocity[i] != 0.0) | (y_velocity[i] != 0.0)
+
+
 @nb.njit(**_PAR)
-def count_state_differences(depth, x_velocity, y_velocity, thickness, cosine, u, v):
+def count_state_differences(
+    segments, depth, x_velocity, y_velocity, thickness, cosine, u, v
+):  # fmt: skip
     """Number of nodes whose fields differ from the state ``(c H, u, v)``.
 
+    The state is dry (zeros) outside ``segments``, so the fields are
+    compared with the state on the segments' nodes and with zero elsewhere:
+    on a large DEM with a small flow that reads three arrays, not seven.
     Zero means that the fields hold exactly what :func:`write_state` wrote
     from this state (a NaN in a field always counts as a difference).
 
     Examples
     --------
-    >>> depth, u = np.array([0.5, 1.0]), np.array([0.0, 2.0])
-    >>> count_state_differences(depth, u, u, np.array([1.0, 2.0]), np.full(2, 0.5), u, u)
+    >>> depth, u = np.array([0.5, 1.0, 0.0]), np.array([0.0, 2.0, 0.0])
+    >>> state = np.array([1.0, 2.0, 0.0]), np.full(3, 0.5), u, u
+    >>> count_state_differences(np.array([[0, 2]]), depth, u, u, *state)
     0
+    >>> depth[2] = 0.1  # outside the segments, where the state is dry
+    >>> count_state_differences(np.array([[0, 2]]), depth, u, u, *state)
+    1
     """
-    count = 0
+    # Nodes holding material anywhere, less those on the segments, plus
+    # those on the segments that differ from the state.
+    holding = 0
     for i in nb.prange(depth.size):
-        count += (
-            (depth[i] != thickness[i] * cosine[i])
-            | (x_velocity[i] != u[i])
-            | (y_velocity[i] != v[i])
-        )
-    return count
+        holding += _holds_material(depth, x_velocity, y_velocity, i)
+    count = 0
+    for k in nb.prange(segments.shape[0]):
+        start, stop = segment_bounds(segments, k)
+        for i in range(start, stop):
+            differs = (
+                (depth[i] != thickness[i] * cosine[i])
+                | (x_velocity[i] != u[i])
+                | (y_velocity[i] != v[i])
+            )
+            count += differs - _holds_material(depth, x_velocity, y_velocity, i)
+    return holding + count
 
 
 @nb.njit(**_PAR)

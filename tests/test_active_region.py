@@ -2,10 +2,13 @@
 
 import numpy as np
 import pytest
+from landlab import NodeStatus
 from landlab import RasterModelGrid
 
 from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow.demo import slope_to_flat
+
+from .helpers import periodic_channel
 
 STATE = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
 MAPS = (
@@ -110,3 +113,31 @@ def test_driver_edits_anywhere_are_picked_up():
     (tiled_grid, _), (full_grid, _) = runs
     for name in STATE + MAPS:
         np.testing.assert_array_equal(tiled_grid.at_node[name], full_grid.at_node[name], name)
+
+
+
+@pytest.mark.parametrize("looped", [False, True])
+def test_fields_as_written_are_not_read_again(looped):
+    # On a looped raster material crosses the seam and the looped nodes
+    # show copies of it: the fields still hold what was written, and only a
+    # driver's edit makes the component read them again.
+    grid = periodic_channel(40, 1.0)
+    if not looped:
+        grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    depth = grid.at_node["granular_flow__depth"]
+    depth[grid.core_nodes[grid.x_of_node[grid.core_nodes] > 30.0]] = 0.5
+    grid.at_node["granular_flow__x_velocity"] = np.where(depth > 0.0, 2.0, 0.0)
+    flow = ShallowGranularFlow(grid, rheology="hydraulic", basal_friction_angle=5.0)
+    flow.run_one_step(1.0)
+    solver = flow._solver
+    loads = []
+    set_state = solver.set_state
+    solver.set_state = lambda *state: (loads.append(flow.elapsed_time), set_state(*state))
+    for _ in range(3):
+        flow.run_one_step(0.5)
+    if looped:
+        assert np.any(depth[grid.status_at_node == NodeStatus.LOOPED] > 0.0)
+    assert loads == []
+    depth[grid.core_nodes[5]] += 0.1  # an edit
+    flow.run_one_step(0.5)
+    assert loads == [2.5]

@@ -46,6 +46,11 @@ from .region import fill_segments
 #: How often a step is halved before the solver gives up on positivity.
 MAX_STEP_HALVINGS = 30
 
+#: Bytes by which the rows of a :func:`node_table` are staggered within a
+#: 4 KiB page: nine cache lines, so that up to 64 rows start on distinct
+#: sets of a cache indexed by the address within a page.
+ROW_STAGGER = 9 * 64
+
 
 class NumericalInstabilityError(RuntimeError):
     """The state became non-finite or ran away; the message says when, where and what.
@@ -147,9 +152,9 @@ class FiniteVolumeSolver:
         # The state, the stage state and the velocities: the arrays that
         # hold the dry state (zeros) outside the active region, one array
         # so that the region can clear them in one pass.
-        self._dry_outside = np.zeros((8, n), dtype=self._dtype)
-        self.thickness, self.qx, self.qy, self.u, self.v = self._dry_outside[:5]
-        self._stage_state = tuple(self._dry_outside[5:])
+        self._dry_outside = node_table(8, n, self._dtype)
+        self.thickness, self.qx, self.qy, self.u, self.v = self._dry_outside[:5, :n]
+        self._stage_state = tuple(self._dry_outside[5:, :n])
         self._track_region = bool(active_region)
         self._region = ActiveRegion(
             (self._n_rows, self._n_cols),
@@ -158,14 +163,14 @@ class FiniteVolumeSolver:
         )
         # What a stage predicts, one array so that the kernel takes one
         # argument for it; the rows are named views.
-        self._prediction = np.zeros((kernels.N_PREDICTED_ROWS, n), dtype=self._dtype)
+        self._prediction = node_table(kernels.N_PREDICTED_ROWS, n, self._dtype)
         self._predicted = tuple(
-            self._prediction[row]
+            self._prediction[row, :n]
             for row in (kernels.PREDICTED_THICKNESS, kernels.PREDICTED_QX, kernels.PREDICTED_QY)
         )
-        self._speed = self._prediction[kernels.PREDICTED_SPEED]
-        self._normal_load = self._prediction[kernels.PREDICTED_NORMAL_LOAD]
-        self._normal_thickness = self._prediction[kernels.PREDICTED_NORMAL_THICKNESS]
+        self._speed = self._prediction[kernels.PREDICTED_SPEED, :n]
+        self._normal_load = self._prediction[kernels.PREDICTED_NORMAL_LOAD, :n]
+        self._normal_thickness = self._prediction[kernels.PREDICTED_NORMAL_THICKNESS, :n]
         self._factor = np.zeros(n, dtype=self._dtype)
         self._static = np.zeros(n, dtype=np.uint8)
         self._static_count = 0
@@ -174,7 +179,7 @@ class FiniteVolumeSolver:
         self._gradients = np.zeros((4, n), dtype=self._dtype)
         # Scratch for carrying coefficients that are a material history.
         carried = (2, n) if earth_pressure.carries_history else (2, 0)
-        self._moved_coefficients = np.zeros(carried, dtype=self._dtype)
+        self._moved_coefficients = node_table(*carried, self._dtype)
         n_bands = kernels.band_count(self._n_rows)
         self._band_speed = np.zeros((n_bands, 2))
         self._band_outflow = np.zeros(n_bands)
@@ -220,12 +225,15 @@ class FiniteVolumeSolver:
             terrain.table[kernels.GRAVITY_X][evolved], terrain.table[kernels.GRAVITY_Y][evolved]
         )
         self._acceleration = float(driving.max()) if driving.size else 0.0
-        # What the sweep reads of the terrain, in the storage precision.
-        self._terrain_arrays = tuple(
+        # The terrain table with staggered rows (see node_table); what the
+        # sweep reads of the terrain is in the storage precision.
+        self.terrain_table = node_table(*terrain.table.shape, np.float64)
+        self.terrain_table[:, : self._kind.size] = terrain.table
+        self._terrain_arrays = (self.terrain_table.astype(self._dtype, copy=False),) + tuple(
             np.ascontiguousarray(values, dtype=self._dtype)
             for values in (
-                terrain.table, terrain.bed, terrain.face_gravity_x, terrain.face_gravity_y,
-                terrain.face_nu_x, terrain.face_nu_y,
+                terrain.bed, terrain.face_gravity_x, terrain.face_gravity_y, terrain.face_nu_x,
+                terrain.face_nu_y,
             )
         )  # fmt: skip
 
@@ -568,6 +576,35 @@ class FiniteVolumeSolver:
             self.segments,
         )
         return overshot
+
+
+def node_table(n_rows, n_nodes, dtype, fill=0.0):
+    """A table of ``n_rows`` per-node arrays whose rows do not evict one another.
+
+    The kernels read several rows of a table at the same node at once. If a
+    row's length in bytes is a multiple of 4 KiB (16 million nodes in double
+    precision, a 4000 x 4000 raster), the same node of every row falls on
+    the same set of each cache, and the rows evict one another: the sweep of
+    a flow on a 4000 x 4000 raster took 1.45 times as long as that of the
+    same flow on a 250 x 250 one. The rows are therefore padded to a length
+    of :data:`ROW_STAGGER` bytes more than a multiple of 4 KiB; the kernels
+    index the first ``n_nodes`` entries only.
+
+    Returns the padded table, C-contiguous, of shape ``(n_rows, m)`` with
+    ``m >= n_nodes``: pass it whole to the kernels, take ``table[row,
+    :n_nodes]`` for a row.
+
+    Examples
+    --------
+    >>> table = node_table(3, 512, np.float64)
+    >>> table.shape, table.strides[0] % 4096
+    ((3, 584), 576)
+    """
+    itemsize = np.dtype(dtype).itemsize
+    page_items = 4096 // itemsize
+    offset = ROW_STAGGER // itemsize
+    length = n_nodes + (offset - n_nodes) % page_items
+    return np.full((n_rows, length), fill, dtype=dtype)
 
 
 def looped_partners(kind):
