@@ -21,11 +21,13 @@ friction). For each thread count the script
    below, one pass per step, the cheapest kernel that still reads every
    node's neighbours and writes a new state;
 
-and repeats 2-3 ``repeats`` times, reporting medians. A cell-update is one
-node advanced by one full step, so a rate is ``n_nodes * steps / wall
-time`` (compile time excluded). The machine this runs on is usually
-shared, so absolute rates drift from run to run; the ratio of each repeat's
-step rate to the baseline measured next to it is the steadier figure.
+and repeats 2-3 ``repeats`` times. A cell-update is one node advanced by
+one full step, so a rate is ``n_nodes * steps / wall time`` (compile time
+excluded). The machine this runs on is usually shared, and a neighbour's
+load slows a repeat by as much as a third: the script reports the fastest
+repeat (as :mod:`timeit` advises, the least disturbed one says most about
+the code), the median beside it, and the median of each repeat's ratio of
+the step rate to the baseline measured next to it, the steadier figure.
 """
 
 import argparse
@@ -132,7 +134,7 @@ class Baseline:
 
 
 def measure(flow, baseline, n_nodes, steps, repeats):
-    """Medians of the step rate, the baseline rate and their ratio.
+    """Step rates (best, median), best baseline rate and median ratio of the repeats.
 
     Each repeat times the component, then the baseline, so that a ratio
     compares two rates measured a moment apart.
@@ -150,14 +152,14 @@ def measure(flow, baseline, n_nodes, steps, repeats):
         ratios.append(rates[-1] / bases[-1])
         counts.append(taken)
     median = statistics.median
-    return median(rates), median(bases), median(ratios), counts
+    return max(rates), median(rates), max(bases), median(ratios), counts
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=1000, help="grid rows = columns")
     parser.add_argument("--steps", type=int, default=10, help="full steps per repeat")
-    parser.add_argument("--repeats", type=int, default=3, help="repeats (median)")
+    parser.add_argument("--repeats", type=int, default=5, help="repeats")
     parser.add_argument("--threads", default="1,2", help="numba thread counts, comma separated")
     parser.add_argument("--dtype", default="float64", choices=["float64", "float32"],
                         help="storage precision of the solver")
@@ -185,17 +187,19 @@ def main(argv=None):
 
     print()
     print(
-        f"{'threads':>7}  {'2nd-order step':>16}  {'1st-order baseline':>18}  "
-        f"{'ratio':>6}  {'steps/repeat':>12}  {'warm-up s':>9}"
+        f"{'threads':>7}  {'2nd-order step':>14}  {'median':>10}  {'baseline':>10}  "
+        f"{'ratio':>6}  {'steps/repeat':>14}  {'warm-up s':>9}"
     )
-    for n_threads, rate, base, ratio, counts, warmup in rows:
+    for n_threads, best, rate, base, ratio, counts, warmup in rows:
         print(
-            f"{n_threads:>7}  {rate / 1e6:>11.2f} M/s  {base / 1e6:>13.2f} M/s  "
-            f"{ratio:>6.3f}  {','.join(map(str, counts)):>12}  {warmup:>9.2f}"
+            f"{n_threads:>7}  {best / 1e6:>10.2f} M/s  {rate / 1e6:>6.2f} M/s  "
+            f"{base / 1e6:>6.2f} M/s  {ratio:>6.3f}  {','.join(map(str, counts)):>14}  "
+            f"{warmup:>9.2f}"
         )
     print(
-        "(cell-updates per second, medians of the repeats; ratio = step / baseline; "
-        f"numba threading layer {nb.threading_layer()})"
+        "(cell-updates per second: the fastest repeat, the median repeat and the fastest "
+        "baseline; ratio = step / baseline, the median of the repeats; numba threading "
+        f"layer {nb.threading_layer()})"
     )
 
 
