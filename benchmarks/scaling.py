@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/scaling.py [--sizes 250,1000,2000,4000] [--duration 10]
+    python benchmarks/scaling.py [--sizes 250,1000,2000,4000] [--duration 10] [--repeats 3]
 
 Each DEM is a square of ``size x size`` nodes of 2 m on a 30 degree plane
 (falling along x) with a shallow cross-slope valley; the release (40 m
@@ -52,7 +52,7 @@ def main():
     parser.add_argument("--sizes", default="250,1000,2000,4000")
     parser.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
     parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3, help="runs per DEM (the fastest counts)")
     args = parser.parse_args()
     numba.set_num_threads(args.threads)
     sizes = [int(s) for s in args.sizes.split(",")]
@@ -86,6 +86,7 @@ def time_run(flow, duration):
     start = time.perf_counter()
     flow.run_one_step(duration)
     return time.perf_counter() - start
+
 
 if __name__ == "__main__":
     main()

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/throughput.py [--size 1000] [--steps 10] [--repeats 3]
+    python benchmarks/throughput.py [--size 1000] [--steps 10] [--repeats 5]
                                     [--threads 1,2]
 
 The case is a ``size x size`` :class:`~landlab.RasterModelGrid` (1 m

@@ -3,8 +3,8 @@
 A call of :meth:`ShallowGranularFlow.run_one_step` must read the fields in
 case a driver changed them and write them back afterwards. On a large DEM
 with a small flow these whole-grid passes would cost more than the flow
-itself, so they are numba kernels that read each array once, allocate
-nothing, and write back only the nodes the solver may have changed.
+itself, so they are numba kernels that read as few arrays as they can,
+allocate nothing, and write back only the nodes the solver may have changed.
 """
 
 import numba as nb
@@ -39,15 +39,15 @@ def _holds_material(depth, x_velocity, y_velocity, i):
 
 
 @nb.njit(**_PAR)
-def count_state_differences(
-    segments, depth, x_velocity, y_velocity, thickness, cosine, u, v
-):  # fmt: skip
+def count_state_differences(segments, depth, x_velocity, y_velocity, thickness, cosine, u, v):
     """Number of nodes whose fields differ from the state ``(c H, u, v)``.
 
-    The state is dry (zeros) outside ``segments``, so the fields are
-    compared with the state on the segments' nodes and with zero elsewhere:
-    on a large DEM with a small flow that reads three arrays, not seven.
-    Zero means that the fields hold exactly what :func:`write_state` wrote
+    The caller vouches that the state is dry (zeros) outside ``segments``
+    (disjoint node ranges, such as the solver's active region; pass
+    :func:`~landlab_granularflow.solver.region.every_node` where it may not
+    be). The fields are then compared with the state on the segments' nodes
+    and with zero elsewhere: on a large DEM with a small flow that reads
+    three arrays, not seven. Zero means that the fields hold exactly what :func:`write_state` wrote
     from this state (a NaN in a field always counts as a difference).
 
     Examples

@@ -30,6 +30,7 @@ from landlab import NodeStatus
 
 from .solver import _kernels as kernels
 from .solver.scheme import looped_partners
+from .solver.scheme import node_table
 
 
 @dataclass(frozen=True)
@@ -38,12 +39,15 @@ class Terrain:
 
     Attributes
     ----------
-    table : ndarray of float, shape (14, n_nodes)
+    table : ndarray of float, shape (14, m)
         Node quantities, rows named by the constants of
         :mod:`landlab_granularflow.solver._kernels`: driving gravity per unit
         thickness before projection (m/s^2), inverse metric, metric-term
         direction ``c^2 s``, bed Hessian (1/m), normal gravity (m/s^2),
-        cosine of the bed slope, and bed slope ``s = grad b``.
+        cosine of the bed slope, and bed slope ``s = grad b``. A
+        :func:`~landlab_granularflow.solver.scheme.node_table`: the first
+        ``n_nodes`` entries of a row are the nodes' (:attr:`rows`), the
+        others padding.
     face_gravity_x, face_gravity_y : ndarray of float, shape (n_nodes,)
         Pressure coefficient ``g c_f^2`` (DEM) or ``g cos(theta)`` on x- and
         y-faces, m/s^2.
@@ -61,9 +65,14 @@ class Terrain:
     bed: np.ndarray
 
     @property
+    def rows(self):
+        """The nodes' entries of :attr:`table`, shape ``(14, n_nodes)`` (a view)."""
+        return self.table[:, : self.bed.size]
+
+    @property
     def cosine(self):
         """Cosine of the bed slope at nodes (1 in reference-plane mode)."""
-        return self.table[kernels.COSINE]
+        return self.rows[kernels.COSINE]
 
 
 def node_kinds(grid):
@@ -178,7 +187,7 @@ def dem_terrain(elevation, kind, dx, dy, gravity):
     b_xx, b_xy, b_yy = _second_derivatives(padded, dx, dy)
     cos2 = 1.0 / (1.0 + s_x**2 + s_y**2)
 
-    table = np.empty((kernels.N_TERRAIN_ROWS, elevation.size))
+    table = node_table(kernels.N_TERRAIN_ROWS, elevation.size, np.float64)
     rows = {
         kernels.GRAVITY_X: -gravity * s_x,
         kernels.GRAVITY_Y: -gravity * s_y,
@@ -196,7 +205,7 @@ def dem_terrain(elevation, kind, dx, dy, gravity):
         kernels.SLOPE_Y: s_y,
     }
     for row, values in rows.items():
-        table[row] = values.ravel()
+        table[row, : elevation.size] = values.ravel()
 
     face_x = _face_geometry(elevation, usable, s_y, axis=1, spacing=dx)
     face_y = _face_geometry(elevation, usable, s_x, axis=0, spacing=dy)
@@ -271,7 +280,8 @@ def reference_plane_terrain(bed, kind, dx, dy, gravity, slope, well_balanced):
     theta = np.radians(slope)
     g_normal = gravity * np.cos(theta)
     n = bed.size
-    table = np.zeros((kernels.N_TERRAIN_ROWS, n))
+    storage = node_table(kernels.N_TERRAIN_ROWS, n, np.float64)
+    table = storage[:, :n]
     table[kernels.GRAVITY_X] = gravity * np.sin(theta)
     if not well_balanced:
         padded = _padded(bed, kind != kernels.WALL)
@@ -282,7 +292,7 @@ def reference_plane_terrain(bed, kind, dx, dy, gravity, slope, well_balanced):
     table[kernels.NORMAL_GRAVITY] = g_normal
     table[kernels.COSINE] = 1.0
     return Terrain(
-        table,
+        storage,
         np.full(n, g_normal),
         np.full(n, g_normal),
         np.ones(n),

@@ -115,7 +115,6 @@ def test_driver_edits_anywhere_are_picked_up():
         np.testing.assert_array_equal(tiled_grid.at_node[name], full_grid.at_node[name], name)
 
 
-
 @pytest.mark.parametrize("looped", [False, True])
 def test_fields_as_written_are_not_read_again(looped):
     # On a looped raster material crosses the seam and the looped nodes

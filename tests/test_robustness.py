@@ -1,11 +1,16 @@
 """Faults lose nothing: clear errors, instabilities stopped where they start, restarts exact."""
 
+import warnings
+
 import numpy as np
 import pytest
+from landlab import NodeStatus
 from landlab import RasterModelGrid
 
 from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import ShallowGranularFlow
+
+from .helpers import periodic_channel
 
 FIELDS = (
     "granular_flow__depth",
@@ -65,6 +70,26 @@ def test_checkpoints_of_other_grids_are_refused(tmp_path):
     other.at_node["topographic__elevation"][100] += 1.0
     with pytest.raises(ValueError, match="another DEM"):
         ShallowGranularFlow(other).read_checkpoint(tmp_path / "c.nc")
+
+
+def test_a_checkpoint_brings_no_material_onto_boundaries(tmp_path):
+    # Written on a channel whose ends are looped (their nodes show copies of
+    # the cells they stand for), read on one whose ends are walls.
+    looped = periodic_channel(30, 1.0)
+    looped.at_node["granular_flow__depth"][looped.core_nodes[:12]] = 0.5
+    flow = ShallowGranularFlow(looped, rheology="hydraulic", basal_friction_angle=5.0)
+    flow.run_one_step(2.0)
+    ends = looped.status_at_node == NodeStatus.LOOPED
+    assert np.any(looped.at_node["granular_flow__depth"][ends] > 0.0)
+    flow.write_checkpoint(tmp_path / "c.nc")
+    walled = periodic_channel(30, 1.0)
+    walled.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    again = ShallowGranularFlow(walled, rheology="hydraulic", basal_friction_angle=5.0)
+    again.read_checkpoint(tmp_path / "c.nc")
+    assert np.all(walled.at_node["granular_flow__depth"][ends] == 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "boundary node(s) hold material"
+        again.run_one_step(0.5)
 
 
 def test_a_runaway_is_stopped_with_where_and_what():

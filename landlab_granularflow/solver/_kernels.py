@@ -54,11 +54,13 @@ results are bitwise those of plain scalar loops:
   hence the 2-D scratch and prediction arrays indexed in full. An inlined
   function takes at most 30 arguments (CPython passes more as ``*args``,
   which numba cannot inline).
-* **Tables of per-node rows have staggered rows** (the state, the
-  prediction and the terrain table, see
+* **The solver's tables of per-node rows have staggered rows** (the state,
+  the prediction and the terrain table, see
   :func:`~landlab_granularflow.solver.scheme.node_table`): a kernel reads
   several rows at the same node, and rows whose length is a multiple of
-  4 KiB would fall on the same cache sets and evict one another.
+  4 KiB would fall on the same cache sets and evict one another. Their rows
+  are longer than the number of nodes; the kernels index nodes only, so a
+  shape ``(rows, n_nodes)`` below means at least ``n_nodes`` columns.
 * No ``fastmath``: NaN checks keep their meaning.
 """
 

@@ -46,7 +46,7 @@ class HazardPeaks:
             solver.thickness,
             solver.u,
             solver.v,
-            solver.terrain_table,
+            solver.terrain.table,
             solver.kind,
             self.density,
             self.arrival_depth,

@@ -178,8 +178,11 @@ class FiniteVolumeSolver:
         self._ky = np.ones(n, dtype=self._dtype)
         self._gradients = np.zeros((4, n), dtype=self._dtype)
         # Scratch for carrying coefficients that are a material history.
-        carried = (2, n) if earth_pressure.carries_history else (2, 0)
-        self._moved_coefficients = node_table(*carried, self._dtype)
+        self._moved_coefficients = (
+            node_table(2, n, self._dtype)
+            if earth_pressure.carries_history
+            else np.zeros((2, 0), dtype=self._dtype)
+        )
         n_bands = kernels.band_count(self._n_rows)
         self._band_speed = np.zeros((n_bands, 2))
         self._band_outflow = np.zeros(n_bands)
@@ -216,20 +219,22 @@ class FiniteVolumeSolver:
         # Basal pressure per unit bulk density and vertical thickness, for
         # closures that need the pressure (EarthPressure.needs_thickness).
         self._pressure_gravity = np.ascontiguousarray(
-            terrain.table[kernels.NORMAL_GRAVITY] * terrain.cosine, dtype=self._dtype
+            terrain.rows[kernels.NORMAL_GRAVITY] * terrain.cosine, dtype=self._dtype
         )
         # The largest driving acceleration along the bed, m/s^2, for the
         # acceleration bound of the step (see _cfl_step).
         evolved = self._kind == kernels.ACTIVE
         driving = np.hypot(
-            terrain.table[kernels.GRAVITY_X][evolved], terrain.table[kernels.GRAVITY_Y][evolved]
+            terrain.rows[kernels.GRAVITY_X][evolved], terrain.rows[kernels.GRAVITY_Y][evolved]
         )
         self._acceleration = float(driving.max()) if driving.size else 0.0
-        # The terrain table with staggered rows (see node_table); what the
-        # sweep reads of the terrain is in the storage precision.
-        self.terrain_table = node_table(*terrain.table.shape, np.float64)
-        self.terrain_table[:, : self._kind.size] = terrain.table
-        self._terrain_arrays = (self.terrain_table.astype(self._dtype, copy=False),) + tuple(
+        # What the sweep reads of the terrain, in the storage precision (the
+        # terrain's own table in double precision).
+        table = terrain.table
+        if table.dtype != self._dtype:
+            table = node_table(*terrain.rows.shape, self._dtype)
+            table[:, : terrain.bed.size] = terrain.rows
+        self._terrain_arrays = (table,) + tuple(
             np.ascontiguousarray(values, dtype=self._dtype)
             for values in (
                 terrain.bed, terrain.face_gravity_x, terrain.face_gravity_y, terrain.face_nu_x,
@@ -309,8 +314,12 @@ class FiniteVolumeSolver:
 
     def restore(self, checkpoint):
         """Continue from a :meth:`checkpoint` of a solver of the same raster."""
+        # Only evolved cells and looped nodes (copies of cells) hold material:
+        # a checkpoint of the raster with other node kinds brings none onto
+        # this one's boundaries, which keeps the state dry outside the region.
+        holds = (self._kind == kernels.ACTIVE) | (self._kind == kernels.LOOPED)
         for name in ("thickness", "qx", "qy", "u", "v"):
-            np.copyto(getattr(self, name), checkpoint[name])
+            np.copyto(getattr(self, name), np.where(holds, checkpoint[name], 0.0))
         np.copyto(self._kx, checkpoint["kx"])
         np.copyto(self._ky, checkpoint["ky"])
         # The other state arrays are scratch of a step; the region is found
@@ -578,7 +587,7 @@ class FiniteVolumeSolver:
         return overshot
 
 
-def node_table(n_rows, n_nodes, dtype, fill=0.0):
+def node_table(n_rows, n_nodes, dtype):
     """A table of ``n_rows`` per-node arrays whose rows do not evict one another.
 
     The kernels read several rows of a table at the same node at once. If a
@@ -587,24 +596,38 @@ def node_table(n_rows, n_nodes, dtype, fill=0.0):
     the same set of each cache, and the rows evict one another: the sweep of
     a flow on a 4000 x 4000 raster took 1.45 times as long as that of the
     same flow on a 250 x 250 one. The rows are therefore padded to a length
-    of :data:`ROW_STAGGER` bytes more than a multiple of 4 KiB; the kernels
-    index the first ``n_nodes`` entries only.
+    of :data:`ROW_STAGGER` bytes more than a multiple of 4 KiB.
 
-    Returns the padded table, C-contiguous, of shape ``(n_rows, m)`` with
-    ``m >= n_nodes``: pass it whole to the kernels, take ``table[row,
-    :n_nodes]`` for a row.
+    Parameters
+    ----------
+    n_rows : int
+        Number of per-node arrays.
+    n_nodes : int
+        Number of nodes.
+    dtype : numpy dtype
+        Type of the entries.
+
+    Returns
+    -------
+    ndarray, shape (n_rows, m)
+        Zeros, C-contiguous, ``m >= n_nodes``. Kernels take the table whole
+        and index the first ``n_nodes`` entries of a row only; a row's nodes
+        are ``table[row, :n_nodes]``. The pages of zeros are allocated when
+        first written, so rows written only near a flow cost little memory.
 
     Examples
     --------
     >>> table = node_table(3, 512, np.float64)
     >>> table.shape, table.strides[0] % 4096
     ((3, 584), 576)
+    >>> node_table(3, 512, np.float32).strides[0] % 4096
+    576
     """
     itemsize = np.dtype(dtype).itemsize
     page_items = 4096 // itemsize
     offset = ROW_STAGGER // itemsize
     length = n_nodes + (offset - n_nodes) % page_items
-    return np.full((n_rows, length), fill, dtype=dtype)
+    return np.zeros((n_rows, length), dtype=dtype)
 
 
 def looped_partners(kind):
