@@ -695,12 +695,10 @@ class ShallowGranularFlow(Component):
         grid = self._grid
         fields = [grid.at_node[name] for name in STATE_FIELDS]
         solver = self._solver
-        # The state is dry outside the active region, except at looped
-        # nodes, which hold copies of the cells they stand for.
-        segments = every_node(solver.thickness.size) if solver.has_looped_nodes else solver.segments
         if self._synced and not count_state_differences(
-            segments, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v
-        ):
+            solver.material_segments, *fields, solver.thickness, solver.terrain.cosine,
+            solver.u, solver.v,
+        ):  # fmt: skip
             return
         depth = fields[0]
         _check_at_nodes(
@@ -737,7 +735,7 @@ class ShallowGranularFlow(Component):
         solver = self._solver
         fields = [self._grid.at_node[name] for name in STATE_FIELDS]
         touched = solver.take_touched()
-        if self._store_everything or solver.has_looped_nodes:
+        if self._store_everything:
             touched = every_node(solver.thickness.size)
         write_state(touched, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v)
         self._store_everything = False

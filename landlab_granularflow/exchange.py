@@ -42,13 +42,14 @@ def _holds_material(depth, x_velocity, y_velocity, i):
 def count_state_differences(segments, depth, x_velocity, y_velocity, thickness, cosine, u, v):
     """Number of nodes whose fields differ from the state ``(c H, u, v)``.
 
-    The caller vouches that the state is dry (zeros) outside ``segments``
-    (disjoint node ranges, such as the solver's active region; pass
-    :func:`~landlab_granularflow.solver.region.every_node` where it may not
-    be). The fields are then compared with the state on the segments' nodes
-    and with zero elsewhere: on a large DEM with a small flow that reads
-    three arrays, not seven. Zero means that the fields hold exactly what :func:`write_state` wrote
-    from this state (a NaN in a field always counts as a difference).
+    The caller vouches that the state is dry (zeros) outside ``segments``,
+    disjoint node ranges (the solver's
+    :attr:`~landlab_granularflow.solver.scheme.FiniteVolumeSolver.material_segments`).
+    The fields are then compared with the state on the segments' nodes and
+    with zero elsewhere: on a large DEM with a small flow that reads three
+    arrays, not seven. Zero means that the fields hold exactly what
+    :func:`write_state` wrote from this state (a NaN in a field always
+    counts as a difference).
 
     Examples
     --------

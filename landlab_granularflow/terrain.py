@@ -187,7 +187,8 @@ def dem_terrain(elevation, kind, dx, dy, gravity):
     b_xx, b_xy, b_yy = _second_derivatives(padded, dx, dy)
     cos2 = 1.0 / (1.0 + s_x**2 + s_y**2)
 
-    table = node_table(kernels.N_TERRAIN_ROWS, elevation.size, np.float64)
+    storage = node_table(kernels.N_TERRAIN_ROWS, elevation.size, np.float64)
+    table = storage[:, : elevation.size]
     rows = {
         kernels.GRAVITY_X: -gravity * s_x,
         kernels.GRAVITY_Y: -gravity * s_y,
@@ -205,12 +206,12 @@ def dem_terrain(elevation, kind, dx, dy, gravity):
         kernels.SLOPE_Y: s_y,
     }
     for row, values in rows.items():
-        table[row, : elevation.size] = values.ravel()
+        table[row] = values.ravel()
 
     face_x = _face_geometry(elevation, usable, s_y, axis=1, spacing=dx)
     face_y = _face_geometry(elevation, usable, s_x, axis=0, spacing=dy)
     return Terrain(
-        table,
+        storage,
         gravity * face_x[0],
         gravity * face_y[0],
         face_x[1],

@@ -41,6 +41,7 @@ import numpy as np
 
 from . import _kernels as kernels
 from .region import ActiveRegion
+from .region import every_node
 from .region import fill_segments
 
 #: How often a step is halved before the solver gives up on positivity.
@@ -269,13 +270,25 @@ class FiniteVolumeSolver:
         """Node ranges ``(start, stop)`` of the active region (see :mod:`.region`)."""
         return self._region.segments
 
+    @property
+    def material_segments(self):
+        """Node ranges outside which the state is dry (zeros).
+
+        The active region; every node of a raster with looped nodes, which
+        hold copies of the cells they stand for.
+        """
+        return every_node(self._kind.size) if self.has_looped_nodes else self.segments
+
     def take_touched(self):
         """Node ranges the solver may have changed since the last call.
 
         The state of every other node is what it was then; see
-        :meth:`.region.ActiveRegion.take_touched`.
+        :meth:`.region.ActiveRegion.take_touched`. On a raster with looped
+        nodes that is every node: :meth:`advance` copies cells onto the
+        looped nodes of the perimeter, which no region holds.
         """
-        return self._region.take_touched()
+        touched = self._region.take_touched()
+        return every_node(self._kind.size) if self.has_looped_nodes else touched
 
     @property
     def active_node_count(self):
