@@ -59,8 +59,10 @@ class ShallowGranularFlow(Component):
     finite volumes on a :class:`~landlab.RasterModelGrid`: MUSCL
     reconstruction with a minmod limiter, Rusanov fluxes, SSP-RK2 time
     stepping with an adaptive CFL step, basal friction as an implicit
-    projection (material stops exactly and never reverses) and a static-face
-    lock that keeps frictional piles at rest.
+    projection (material stops exactly and never reverses), and rest states
+    that are exact: residual layers thinner than the film thickness and
+    cells that static friction holds stay where they are (see
+    :mod:`landlab_granularflow.solver.scheme`).
 
     **DEM mode** (``reference_slope=None``, the default) runs on the real
     terrain with a metric-consistent Cartesian formulation: distances and
@@ -395,6 +397,46 @@ class ShallowGranularFlow(Component):
         return self._time
 
     @property
+    def at_rest(self):
+        """True once nothing moves: the last step left every velocity zero.
+
+        Friction holds all the material: residual layers and the cells that
+        static friction holds stay where they are (see
+        :mod:`landlab_granularflow.solver.scheme`). Further calls of
+        :meth:`run_one_step` only advance the clock, at no cost, until a
+        driver changes the fields. False before the first step.
+
+        Examples
+        --------
+        A pile on flat ground gentler than the friction angle spreads a
+        little and stops:
+
+        >>> import numpy as np
+        >>> from landlab import RasterModelGrid
+        >>> from landlab_granularflow import ShallowGranularFlow
+        >>> grid = RasterModelGrid((12, 12), xy_spacing=1.0)
+        >>> _ = grid.add_zeros("topographic__elevation", at="node")
+        >>> h = grid.add_zeros("granular_flow__depth", at="node")
+        >>> r = np.hypot(grid.x_of_node - 5.5, grid.y_of_node - 5.5)
+        >>> h[:] = np.where(r < 4.0, 0.1 * (4.0 - r), 0.0)
+        >>> flow = ShallowGranularFlow(grid, rheology="hydraulic", basal_friction_angle=30.0)
+        >>> flow.at_rest
+        False
+        >>> flow.run_one_step(5.0)
+        >>> flow.at_rest, flow.came_to_rest < 5.0
+        (True, True)
+        """
+        return self._solver is not None and self._solver.at_rest
+
+    @property
+    def came_to_rest(self):
+        """Simulated time from which nothing has moved, s (None while anything moves).
+
+        The end of the first step after which every velocity was zero.
+        """
+        return self._solver.came_to_rest if self.at_rest else None
+
+    @property
     def total_volume(self):
         """Volume of material on the grid, m^3 (``sum h / cos(theta) dA``)."""
         return float(np.sum(self._vertical_thickness()[self._active_nodes()]) * self._cell_area)
@@ -564,6 +606,7 @@ class ShallowGranularFlow(Component):
                 "last_substep": self._last_step,
                 "substeps": self._steps,
                 "film_thickness": self._film if self._film is not None else -1.0,
+                "came_to_rest": -1.0 if self.came_to_rest is None else self.came_to_rest,
             },
         )
         path = Path(path)
@@ -599,7 +642,12 @@ class ShallowGranularFlow(Component):
         ):
             raise ValueError(f"checkpoint {str(path)!r} was written on another DEM")
         self._prepare()
-        self._solver.restore({name: checkpoint[name].values for name in CHECKPOINT_STATE})
+        rest = float(checkpoint.attrs.get("came_to_rest", -1.0))
+        self._solver.restore(
+            {name: checkpoint[name].values for name in CHECKPOINT_STATE},
+            float(checkpoint.attrs["last_substep"]),
+            came_to_rest=rest if rest >= 0.0 else None,
+        )
         for name in PEAK_FIELDS:
             grid.at_node[name][:] = checkpoint[name].values
         attrs = checkpoint.attrs

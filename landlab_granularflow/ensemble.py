@@ -224,6 +224,7 @@ SUMMARY_VARIABLES = {
     "wall_time": ("s", "Wall-clock time of the run"),
     "steps": ("1", "Number of internal time steps"),
     "at_rest": ("1", "Whether the material was at rest at the end"),
+    "came_to_rest": ("s", "Simulated time from which nothing moved (NaN if still moving)"),
 }
 #: Name of the base release in the ``release`` parameter.
 BASE_RELEASE = "base"
@@ -852,8 +853,8 @@ def run_member(member, *, maps=MEMBER_MAPS, numba_threads=1):
     dict
         ``index``, and either ``maps`` (name to a ``(rows, columns)`` array,
         row 0 south) and ``summary`` (the scalars of
-        :func:`~landlab_granularflow.runner.summarize` with ``at_rest`` and
-        ``wall_time``), or ``error`` (``"ExceptionType: message"``) if the
+        :func:`~landlab_granularflow.runner.summarize` with ``at_rest``,
+        ``came_to_rest`` and ``wall_time``), or ``error`` (``"ExceptionType: message"``) if the
         run raised.
 
     Examples
@@ -876,7 +877,8 @@ def run_member(member, *, maps=MEMBER_MAPS, numba_threads=1):
         released = _scale_release(grid, released, member)
         _advance(flow, member.config)
         summary = runner.summarize(grid, flow, released)
-        summary["at_rest"] = not runner.is_moving(flow)
+        summary["at_rest"] = flow.at_rest
+        summary["came_to_rest"] = math.nan if flow.came_to_rest is None else flow.came_to_rest
         fields = {**HAZARD_VARIABLES, "final_depth": "granular_flow__depth"}
         result_maps = {
             name: np.array(grid.at_node[fields[name]], dtype=float).reshape(grid.shape)
@@ -917,7 +919,7 @@ def _advance(flow, config):
         flow.run_one_step(target - flow.elapsed_time)
         if flow.elapsed_time < target:  # round-off: a second, tiny step lands on it
             flow.run_one_step(target - flow.elapsed_time)
-        if config.stop_at_rest and not runner.is_moving(flow):
+        if config.stop_at_rest and flow.at_rest:
             break
 
 

@@ -412,7 +412,8 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         depth > :data:`DEPOSIT_DEPTH`), ``drop_height`` (m, between the
         same nodes) and ``reach_angle`` (degrees), ``max_speed`` (m/s),
         ``closed_nodes`` (the nodes without DEM data, made walls),
-        ``simulated_time`` (s), ``at_rest`` (bool), ``steps``,
+        ``simulated_time`` (s), ``at_rest`` (bool), ``came_to_rest`` (the
+        simulated time from which nothing moved, s, or None), ``steps``,
         ``resumed_from`` (the time of the checkpoint the run continued
         from, s, or None), ``wall_time`` (s, of this call's simulation) and
         the ``files`` written.
@@ -439,18 +440,18 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         resumed_from = flow.elapsed_time if resumed else None
     start = time.perf_counter()
     with recorder:
-        stopped = resumed_from is not None and config.stop_at_rest and not is_moving(flow)
+        stopped = resumed_from is not None and config.stop_at_rest and flow.at_rest
         while not stopped and flow.elapsed_time < config.duration:
             recorder.run(min(config.output_interval, config.duration - flow.elapsed_time))
             if checkpoint is not None:
                 flow.write_checkpoint(checkpoint)
             if progress is not None:
                 progress(flow.elapsed_time, config.duration)
-            stopped = config.stop_at_rest and not is_moving(flow)
+            stopped = config.stop_at_rest and flow.at_rest
         wall = time.perf_counter() - start
     summary = summarize(grid, flow, released)
-    summary.update(wall_time=wall, at_rest=not is_moving(flow), resumed_from=resumed_from,
-                   files=[])  # fmt: skip
+    summary.update(wall_time=wall, at_rest=flow.at_rest, came_to_rest=flow.came_to_rest,
+                   resumed_from=resumed_from, files=[])  # fmt: skip
     if output_dir is not None:
         summary["files"] = [Path(recorder.path), checkpoint, *write_maps(recorder, folder, config)]
     return summary
@@ -482,15 +483,6 @@ def _recorder(flow, config, folder, resume):
         )
     flow.read_checkpoint(checkpoint)
     return Recorder.resume(flow, netcdf), checkpoint, True
-
-
-def is_moving(flow):
-    """True while material thicker than the film moves."""
-    grid = flow.grid
-    speed = np.hypot(grid.at_node["granular_flow__x_velocity"],
-                     grid.at_node["granular_flow__y_velocity"])  # fmt: skip
-    depth = grid.at_node["granular_flow__depth"]
-    return bool(np.any((speed > 0.0) & (depth > (flow.film_thickness or 0.0))))
 
 
 def summarize(grid, flow, released):
@@ -538,7 +530,8 @@ def write_maps(recorder, folder, config):
 
 def format_summary(summary):
     """The summary as lines of text for the command line."""
-    state = "at rest" if summary["at_rest"] else "still moving"
+    rest = summary.get("came_to_rest")
+    state = "still moving" if rest is None else f"came to rest at t = {rest:g} s"
     lines = [
         f"released {summary['released']:.6g} m3, deposited {summary['deposited']:.6g} m3, "
         f"out of the grid {summary['outflow']:.6g} m3 (balance error "

@@ -45,7 +45,7 @@ def soak():
             "time": flow.elapsed_time,
             "sound": bool(np.all(np.isfinite(depth)) and np.all(depth >= 0.0)),
             "balance": (flow.total_volume + flow.volume_outflow - released) / released,
-            "moving": runner.is_moving(flow),
+            "moving": not flow.at_rest,
             "deposit_speed": float(speed(grid)[deposit].max()),
             "deposit_changed": bool(np.any(depth[deposit] != before[deposit])),
             "changed": bool(np.any(depth != before)),

@@ -53,6 +53,10 @@ class BasalFriction(Selectable):
 
     registry = {}
 
+    #: True if :meth:`static_friction` depends on the thickness (the solver
+    #: then asks for it before every sweep, else once).
+    static_friction_varies = False
+
     def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         """Fill ``factor`` with the momentum scaling of the implicit friction step.
 
@@ -78,6 +82,28 @@ class BasalFriction(Selectable):
             ``(start, stop)`` ranges of the nodes to fill (the solver's
             active region; :func:`~landlab_granularflow.solver.region.every_node`
             covers a whole array).
+        """
+        raise NotImplementedError
+
+    def static_friction(self, thickness, cosine, out, segments):
+        """Fill ``out`` with the friction coefficient of material at rest.
+
+        The ratio ``mu_0`` of the basal shear stress the bed can hold to the
+        normal stress, for material that does not move: a layer at rest
+        starts to move (a face between cells at rest yields) only where the
+        driving stress exceeds ``mu_0`` times the normal stress. It is the
+        limit of the law's ``tau_b / sigma_n`` as the speed goes to zero.
+
+        Parameters
+        ----------
+        thickness : ndarray of float, shape (n_nodes,)
+            Vertical thickness ``H``, m.
+        cosine : ndarray of float, shape (n_nodes,)
+            Cosine of the bed slope (the bed-normal thickness is ``c H``).
+        out : ndarray of float, shape (n_nodes,)
+            Output coefficients.
+        segments : ndarray of int, shape (n_segments, 2)
+            ``(start, stop)`` ranges of the nodes to fill.
         """
         raise NotImplementedError
 
@@ -146,6 +172,10 @@ class Coulomb(_NodeParameters, name="coulomb"):
         self._check_maps(speed.size)
         _coulomb_kernel(speed, normal_load, self._mu, dt, factor, segments)
 
+    def static_friction(self, thickness, cosine, out, segments):
+        self._check_maps(out.size)
+        _fill_values(self._mu, out, segments)
+
 
 class Voellmy(_NodeParameters, name="voellmy"):
     """Voellmy(-Salm) friction: Coulomb plus a turbulent drag ``g |u|^2 / xi``.
@@ -205,6 +235,10 @@ class Voellmy(_NodeParameters, name="voellmy"):
     def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         self._check_maps(speed.size)
         _voellmy_kernel(speed, normal_load, thickness, dt, self._mu, self._drag, factor, segments)
+
+    def static_friction(self, thickness, cosine, out, segments):
+        self._check_maps(out.size)
+        _fill_values(self._mu, out, segments)
 
     def parameters(self):
         return {**super().parameters(), "gravity": self._gravity}
@@ -342,6 +376,18 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
             speed, normal_load, thickness, dt, self._tan1, self._rise, self._tan3,
             given["zeta3"] is not None, given["beta"], given["characteristic_length"],
             given["gamma"], factor, segments,
+        )  # fmt: skip
+
+    #: ``mu_start`` depends on the thickness.
+    static_friction_varies = True
+
+    def static_friction(self, thickness, cosine, out, segments):
+        """``mu_start(h)`` (``mu_stop(h)`` without a start law), ``h = c H``."""
+        self._check_maps(out.size)
+        _pouliquen_static_kernel(
+            thickness, cosine, self._tan1, self._rise, self._tan3,
+            self._given["zeta3"] is not None, self._given["characteristic_length"], out,
+            segments,
         )  # fmt: skip
 
     def stopping_thickness(self, slope):
@@ -498,6 +544,10 @@ class MuIFriction(_NodeParameters, name="mu_i"):
             segments,
         )  # fmt: skip
 
+    def static_friction(self, thickness, cosine, out, segments):
+        self._check_maps(out.size)
+        _fill_values(self._mu_s, out, segments)
+
     def steady_inertial_number(self, slope):
         """Inertial number ``I_theta`` of the steady uniform flow on slope ``theta``.
 
@@ -581,6 +631,35 @@ def _check_below(low, high, low_name, high_name, strict=True):
 def _at(values, i):
     """Node ``i``'s value of a parameter stored as one value or one per node."""
     return values[0] if values.size == 1 else values[i]
+
+
+@nb.njit(**_PAR)
+def _fill_values(values, out, segments):
+    """``out`` at the segments' nodes: a parameter of one value or one per node."""
+    for k in nb.prange(segments.shape[0]):
+        start, stop = segment_bounds(segments, k)
+        for i in range(start, stop):
+            out[i] = _at(values, i)
+
+
+@nb.njit(inline="always", **_JIT)
+def _pouliquen_static(h, tan1, rise, tan3, has_start, length):
+    """``mu_start(h)`` of :class:`PouliquenForterre` (``mu_stop(h)`` without a start law)."""
+    mu_stop = tan1 + rise / (1.0 + h / length)
+    return tan3 + rise * math.exp(-h / length) if has_start else mu_stop
+
+
+@nb.njit(**_PAR)
+def _pouliquen_static_kernel(
+    thickness, cosine, tan1, rise, tan3, has_start, length, out, segments
+):  # fmt: skip
+    for k in nb.prange(segments.shape[0]):
+        start, stop = segment_bounds(segments, k)
+        for i in range(start, stop):
+            out[i] = _pouliquen_static(
+                cosine[i] * thickness[i], _at(tan1, i), _at(rise, i), _at(tan3, i), has_start,
+                _at(length, i),
+            )  # fmt: skip
 
 
 @nb.njit(inline="always", **_JIT)
@@ -670,7 +749,7 @@ def _pouliquen_speed(
         return 0.0
     rate = dt * load
     mu_stop = tan1 + rise / (1.0 + h / length)
-    mu_start = tan3 + rise * math.exp(-h / length) if has_start else mu_stop
+    mu_start = _pouliquen_static(h, tan1, rise, tan3, has_start, length)
     excess = speed - rate * mu_start
     if excess <= 0.0:
         return 0.0

@@ -89,6 +89,24 @@ class EarthPressure(Selectable):
         """
         raise NotImplementedError
 
+    def rest_range(self):
+        """The earth-pressure coefficients a mass at rest may take.
+
+        A granular mass at rest can carry any lateral stress between the
+        limits of its yield criterion (the active and passive limits of a
+        Mohr-Coulomb material): the solver keeps material at rest wherever
+        some coefficient in this range balances it (see
+        :func:`~landlab_granularflow.solver._kernels.mark_static`).
+
+        Returns
+        -------
+        ndarray of float, shape (2, m), or None
+            Lower and upper limit, one value (``m = 1``) or one per node;
+            None (the default) if material at rest takes the coefficients
+            the closure gives it.
+        """
+        return None
+
     def parameters(self):
         """Dictionary of the closure's parameters, for metadata."""
         return {}
@@ -110,6 +128,10 @@ class Hydraulic(EarthPressure, name="hydraulic"):
     def coefficients(self, gradients, kx, ky, segments):
         fill_segments(kx, 1.0, segments)
         fill_segments(ky, 1.0, segments)
+
+    def rest_range(self):
+        """``K = 1`` at rest as in motion."""
+        return np.ones((2, 1))
 
 
 def friction_angles(internal_friction_angle, basal_friction_angle):
@@ -297,6 +319,10 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
             ky,
             segments,
         )
+
+    def rest_range(self):
+        """``K_act`` to ``K_pas``: a mass at rest is neither extended nor compressed."""
+        return self._table[:2]
 
     def parameters(self):
         return {

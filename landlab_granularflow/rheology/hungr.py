@@ -105,6 +105,10 @@ class Hungr(EarthPressure, name="hungr"):
             gradients, dt, self._limits, self._loading, self._unloading, kx, ky, segments
         )
 
+    def rest_range(self):
+        """``K_a`` to ``K_p``, the limits of the carried coefficient."""
+        return self._limits
+
     def parameters(self):
         return {
             "internal_friction_angle": self._phi,

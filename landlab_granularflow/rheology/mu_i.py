@@ -284,6 +284,11 @@ class MuI(EarthPressure, name="mu_i"):
             iterations,
         )
 
+    def rest_range(self):
+        """The model's range of ``K`` at ``mu = mu_s`` (see :func:`mu_i_coefficient_range`)."""
+        k = mu_i_coefficient_range(self._mu_s)
+        return np.array([[float(k["kx_min"])], [float(k["kx_max"])]])
+
     def parameters(self):
         return {
             "mu_s": self._mu_s,

@@ -103,6 +103,14 @@ _PAR = {"cache": True, "nogil": True, "parallel": True}
 _ZERO = np.uintp(0)
 _ONE = np.uintp(1)
 
+#: Bits of the rest flags of a node (see :func:`mark_static`): friction holds
+#: it at rest; the material on its face above (x-face, or y-face shifted by
+#: ``Y_FLAGS``) is pushed up, or down, across it beyond static friction; the
+#: node is at rest (held or not).
+STATIC, PUSHES_UP, PUSHES_DOWN = 1, 2, 4
+Y_FLAGS = 2
+RESTING = 32
+
 
 @nb.njit(inline="always", **_JIT)
 def _minmod(a, b):
@@ -145,16 +153,27 @@ def _limited_surface_difference(thickness, bed, node, stride, kind):
 
 
 @nb.njit(inline="always", **_JIT)
-def _bed_step(thickness, bed, node, stride, kind):
-    """Limited bed step of the hydrostatic reconstruction across ``node``.
+def _surface_excess(thickness, bed, node, stride, kind):
+    """Limited difference of the free surface less that of the bed across ``node``.
 
-    The free surface is limited instead of the bed, so that a lake at rest
-    reconstructs to a flat surface: the bed step is the limited surface
-    difference less the limited thickness difference.
+    Over wet neighbours only: a dry neighbour has no free surface, so the
+    other side's differences stand for it (and on a plane the result is the
+    limited thickness difference, at the back of a layer as at its front).
     """
-    return _limited_surface_difference(
-        thickness, bed, node, stride, kind
-    ) - _limited_difference(thickness, node, stride, kind)
+    low = node - stride
+    high = node + stride
+    # Differences of thickness and bed summed, so that equal neighbours give
+    # exactly zero.
+    db_low = bed[node] - bed[low]
+    db_high = bed[high] - bed[node]
+    ds_low = (thickness[node] - thickness[low]) + db_low
+    ds_high = (thickness[high] - thickness[node]) + db_high
+    wet_low = thickness[low] > 0.0
+    wet_high = thickness[high] > 0.0
+    ds_low, db_low = (ds_low, db_low) if wet_low else (ds_high, db_high)
+    ds_high, db_high = (ds_high, db_high) if wet_high else (ds_low, db_low)
+    excess = _minmod(ds_low, ds_high) - _minmod(db_low, db_high)
+    return excess if _both_evolved(node, stride, kind) & (wet_low | wet_high) else 0.0
 
 
 @nb.njit(inline="always", **_JIT)
@@ -162,24 +181,36 @@ def _slopes(node, stride, thickness, normal, tangent, bed, kind, wb):
     """MUSCL slopes of ``node`` along ``stride``.
 
     Returns the limited differences of the thickness, the normal and the
-    tangential velocity and, with ``wb`` (hydrostatic reconstruction), the
-    bed step (else 0). The value on the face above the node is
+    tangential velocity, and a fourth slope: with ``wb`` (hydrostatic
+    reconstruction) the bed step, else :func:`_surface_excess`, which bounds
+    the thickness on the faces (see :func:`_face_values`). The value on the face above the node is
     ``value + 0.5 * slope``, on the face below ``value - 0.5 * slope``.
     """
-    d_bed = _bed_step(thickness, bed, node, stride, kind) if wb else 0.0
+    d_h = _limited_difference(thickness, node, stride, kind)
+    d_fourth = (
+        _limited_surface_difference(thickness, bed, node, stride, kind) - d_h
+        if wb
+        else _surface_excess(thickness, bed, node, stride, kind)
+    )
     return (
-        _limited_difference(thickness, node, stride, kind),
+        d_h,
         _limited_difference(normal, node, stride, kind),
         _limited_difference(tangent, node, stride, kind),
-        d_bed,
+        d_fourth,
     )
+
+
+@nb.njit(inline="always", **_JIT)
+def _face_pressure(g_f, h_l, h_r):
+    """Pressure on a face, ``1/4 g_f (H_l^2 + H_r^2)``: the mean of the two sides'."""
+    return 0.25 * g_f * (h_l * h_l + h_r * h_r)
 
 
 @nb.njit(inline="always", **_JIT)
 def _face_flux(
     k_low, k_high,
-    h_l, u_l, t_l, b_l, kc_l,
-    h_r, u_r, t_r, b_r, kc_r,
+    h_l, u_l, t_l, b_l, kc_l, held_l, dry_l, pushes_l,
+    h_r, u_r, t_r, b_r, kc_r, held_r, dry_r, pushes_r,
     g_f, nu_f, wb, conservative,
 ):  # fmt: skip
     """Rusanov flux across a face from the reconstructed states on its sides.
@@ -230,12 +261,40 @@ def _face_flux(
     mom_t = 0.5 * (hs_l * u_l * t_l + hs_r * u_r * t_r) - 0.5 * speed * (
         hs_r * t_r - hs_l * t_l
     )
-    p_centre = 0.25 * g_f * (hs_l * hs_l + hs_r * hs_r)
+    p_centre = _face_pressure(g_f, hs_l, hs_r)
     p_low = p_centre + 0.5 * g_f * (h_l * h_l - hs_l * hs_l)
     p_high = p_centre + 0.5 * g_f * (h_r * h_r - hs_r * hs_r)
-    k_mean = 0.5 * (kc_l + kc_r)
-    p_low = p_low * k_mean if conservative else p_low
-    p_high = p_high * k_mean if conservative else p_high
+    # Faces next to held material: a cell that friction holds at rest (see
+    # mark_static) or a residual layer (see _velocity). Held material sends
+    # nothing across a face. Where the neighbour pushes into it harder than
+    # friction holds (``pushes``, see _face_drive), the neighbour's material
+    # enters with the plain flux, as it would spread onto dry ground, unless
+    # that flux would take material out of the held side; otherwise a moving
+    # neighbour's material enters upwind, as through an outflow boundary, and
+    # none crosses while that flow points away, and each side feels its own
+    # pressure: what friction holds pushes nothing, and a thin layer is not
+    # blown away by a thick neighbour's. Two still sides (held or dry)
+    # exchange nothing.
+    still_l = held_l | dry_l
+    still_r = held_r | dry_r
+    into_l = held_l & (not still_r)
+    into_r = held_r & (not still_l)
+    sink_l = into_l & (not (pushes_r & (mass <= 0.0)))
+    sink_r = into_r & (not (pushes_l & (mass >= 0.0)))
+    sink = sink_l | sink_r
+    closed = still_l & still_r
+    entering = hs_r * min(u_r, 0.0) if sink_l else hs_l * max(u_l, 0.0)
+    mass = entering if sink else (0.0 if closed else mass)
+    mom_n = entering * (u_r if sink_l else u_l) if sink else (0.0 if closed else mom_n)
+    mom_t = entering * (t_r if sink_l else t_l) if sink else (0.0 if closed else mom_t)
+    # Written as the centred pressure of two equal sides, so that where the
+    # sides are equal (a wall, or material at rest beside its like) the two
+    # forms agree to the last bit.
+    own = sink | closed
+    own_l = _face_pressure(g_f, h_l, h_l)
+    own_r = _face_pressure(g_f, h_r, h_r)
+    p_low = own_l if own else p_low
+    p_high = own_r if own else p_high
     # No flux where neither side is evolved.
     evolved = not (ghost_low & ghost_high)
     return (
@@ -301,30 +360,73 @@ def _store_row_slopes(
 
 @nb.njit(inline="always", **_JIT)
 def _face_values(
-    slopes, band, low_slot, high_slot, col, up, low, high, thickness, normal, tangent, bed
+    slopes, band, low_slot, high_slot, col, up, low, high, thickness, normal, tangent, bed,
+    wb,
 ):  # fmt: skip
     """MUSCL values on the two sides of a face, from the stored slopes.
 
     The slopes of the low node are in ``low_slot`` at ``col``, those of the
     high node in ``high_slot`` at ``up``. Returns ``(h, u_n, u_t, b)`` on
     the low node's upper face, then on the high node's lower face.
+
+    Without hydrostatic reconstruction the thickness on a face is also kept
+    below what the reconstructed free surface leaves above the
+    reconstructed bed: at the shore of a pile on a slope, where the surface
+    lies below the bed of the face, the limited thickness difference alone
+    would put material on the face that is not there, and the Rusanov
+    diffusion would carry it up the slope. On a plane and wherever the
+    surface follows the bed the bound is not reached.
     """
+    s_low = slopes[band, low_slot + 3, col]
+    s_high = slopes[band, high_slot + 3, up]
+    h_low = thickness[low] + 0.5 * slopes[band, low_slot, col]
+    h_high = thickness[high] - 0.5 * slopes[band, high_slot, up]
+    h_low = h_low if wb else min(h_low, max(thickness[low] + 0.5 * s_low, 0.0))
+    h_high = h_high if wb else min(h_high, max(thickness[high] - 0.5 * s_high, 0.0))
     return (
-        thickness[low] + 0.5 * slopes[band, low_slot, col],
+        h_low,
         normal[low] + 0.5 * slopes[band, low_slot + 1, col],
         tangent[low] + 0.5 * slopes[band, low_slot + 2, col],
-        bed[low] + 0.5 * slopes[band, low_slot + 3, col],
-        thickness[high] - 0.5 * slopes[band, high_slot, up],
+        bed[low] + (0.5 * s_low if wb else 0.0),
+        h_high,
         normal[high] - 0.5 * slopes[band, high_slot + 1, up],
         tangent[high] - 0.5 * slopes[band, high_slot + 2, up],
-        bed[high] - 0.5 * slopes[band, high_slot + 3, up],
+        bed[high] - (0.5 * s_high if wb else 0.0),
     )
+
+
+@nb.njit(inline="always", **_JIT)
+def _holds_state(kind):
+    """True for an evolved cell or a looped node (a copy of one)."""
+    return (kind == ACTIVE) | (kind == LOOPED)
+
+
+@nb.njit(inline="always", **_JIT)
+def _held(node, other, toward, thickness, static, film):
+    """True where the material of ``node`` stays put on its face to ``other``.
+
+    A static cell and a residual layer stay put (see :func:`mark_static`
+    and :func:`_velocity`), and so does material at rest that moving
+    material of ``other`` flows into (``toward``, its velocity pointing at
+    ``node``): an
+    arriving flow enters it as it would a held cell, rather than the
+    centred flux carrying material at rest out against the flow, which on a
+    flank would lift it up the slope to slide back for ever.
+    """
+    h = thickness[node]
+    flags = static[node]
+    # A dry node holds nothing, whatever its flag: only the active region's
+    # flags are kept up to date, and outside it every node is dry.
+    moves = (thickness[other] > film) & ((static[other] & RESTING) == 0)
+    struck = ((flags & RESTING) != 0) & toward & moves
+    return (h > 0.0) & (((flags & STATIC) != 0) | (h <= film) | struck)
 
 
 @nb.njit(inline="always", **_JIT)
 def _store_row_fluxes(
     fluxes, band, slot, slopes, low_slot, high_slot, shift, start, lo, hi, stride,
-    thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, wb, conservative,
+    thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, static, flag_shift,
+    film, wb, conservative,
 ):  # fmt: skip
     """Fluxes and wave speeds of the faces ``lo <= col < hi`` along ``stride`` into a slot.
 
@@ -338,12 +440,21 @@ def _store_row_fluxes(
         high = low + stride
         h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
             slopes, band, low_slot, high_slot, col, col + shift, low, high,
-            thickness, normal, tangent, bed,
+            thickness, normal, tangent, bed, wb,
         )  # fmt: skip
+        # Held material only between cells and their looped copies: faces to
+        # walls and open nodes carry the plain flux.
+        evolved = _holds_state(kind[low]) & _holds_state(kind[high])
+        flags = static[low] >> flag_shift
         m, fn, ft, pl, ph, speed = _face_flux(
-            kind[low], kind[high], h_l, u_l, t_l, b_l, k_coef[low],
-            h_r, u_r, t_r, b_r, k_coef[high], face_gravity[low], face_nu[low], wb,
-            conservative,
+            kind[low], kind[high],
+            h_l, u_l, t_l, b_l, k_coef[low],
+            evolved & _held(low, high, normal[high] < 0.0, thickness, static, film),
+            evolved & (thickness[low] <= 0.0), (flags & PUSHES_UP) != 0,
+            h_r, u_r, t_r, b_r, k_coef[high],
+            evolved & _held(high, low, normal[low] > 0.0, thickness, static, film),
+            evolved & (thickness[high] <= 0.0), (flags & PUSHES_DOWN) != 0,
+            face_gravity[low], face_nu[low], wb, conservative,
         )  # fmt: skip
         fluxes[band, slot, col] = m
         fluxes[band, slot + 1, col] = fn
@@ -363,33 +474,9 @@ def _row_max(fluxes, band, slot, lo, hi):
 
 
 @nb.njit(inline="always", **_JIT)
-def _face_weight(node, other, static, thickness, film, kind, lock):
-    """0 if the face between two resting or dry cells is locked, else 1.
-
-    The static-face lock (George & Iverson 2014, D-Claw's interface yield
-    test) stops the Rusanov diffusion from slumping a pile that friction
-    holds at rest. A face is locked if one of its cells is static and
-    neither side is moving material: each is static or dry. Faces to walls
-    or open nodes are never locked.
-
-    Without ``lock`` (loop-invariant, so LLVM splits the loop on it) nothing
-    is read; otherwise the test is written without branches (see
-    :func:`_limited_difference`).
-    """
-    if not lock:
-        return 1.0
-    s_a = static[node] != 0
-    s_b = static[other] != 0
-    resting_a = s_a | (thickness[node] <= film)
-    resting_b = s_b | (thickness[other] <= film)
-    locked = lock & (kind[other] == ACTIVE) & (s_a | s_b) & resting_a & resting_b
-    return 0.0 if locked else 1.0
-
-
-@nb.njit(inline="always", **_JIT)
 def _rates_of_row(
     band, row, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, slopes, y_slot, fluxes,
-    south_slot, north_slot, static, lock, film, centripetal, seed_form, wb, predicted, lo, hi,
+    south_slot, north_slot, film, centripetal, seed_form, wb, predicted, lo, hi,
 ):  # fmt: skip
     """Rates of change of the nodes ``lo <= col < hi`` of ``row`` without basal friction.
 
@@ -413,26 +500,14 @@ def _rates_of_row(
     for col in range(lo, hi):
         i = start + col
         west = col - _ONE
-        w_e = _face_weight(i, i + _ONE, static, thickness, film, kind, lock)
-        w_w = _face_weight(i, i - _ONE, static, thickness, film, kind, lock)
-        w_n = _face_weight(i, i + nc, static, thickness, film, kind, lock)
-        w_s = _face_weight(i, i - nc, static, thickness, film, kind, lock)
-
-        mass_e = w_e * fluxes[band, _X_FLUXES, col]
-        mass_w = w_w * fluxes[band, _X_FLUXES, west]
-        mass_n = w_n * fluxes[band, north_slot, col]
-        mass_s = w_s * fluxes[band, south_slot, col]
-        d_h = -(mass_e - mass_w) / dx - (mass_n - mass_s) / dy
-
-        adv_x = -(
-            w_e * fluxes[band, _X_FLUXES + 1, col] - w_w * fluxes[band, _X_FLUXES + 1, west]
-        ) / dx - (
-            w_n * fluxes[band, north_slot + 2, col] - w_s * fluxes[band, south_slot + 2, col]
+        d_h = -(fluxes[band, _X_FLUXES, col] - fluxes[band, _X_FLUXES, west]) / dx - (
+            fluxes[band, north_slot, col] - fluxes[band, south_slot, col]
         ) / dy
-        adv_y = -(
-            w_e * fluxes[band, _X_FLUXES + 2, col] - w_w * fluxes[band, _X_FLUXES + 2, west]
-        ) / dx - (
-            w_n * fluxes[band, north_slot + 1, col] - w_s * fluxes[band, south_slot + 1, col]
+        adv_x = -(fluxes[band, _X_FLUXES + 1, col] - fluxes[band, _X_FLUXES + 1, west]) / dx - (
+            fluxes[band, north_slot + 2, col] - fluxes[band, south_slot + 2, col]
+        ) / dy
+        adv_y = -(fluxes[band, _X_FLUXES + 2, col] - fluxes[band, _X_FLUXES + 2, west]) / dx - (
+            fluxes[band, north_slot + 1, col] - fluxes[band, south_slot + 1, col]
         ) / dy
 
         h = thickness[i]
@@ -530,9 +605,10 @@ def _row_outflow(
     """Volume flux (m^3/s) out of the cells ``lo <= col < hi`` of ``row`` to open nodes.
 
     ``boundary_nodes[boundary_start[row]:boundary_start[row + 1]]`` are the
-    evolved cells of the row next to an open node. The static-face lock
-    never closes a face to an open node, so the raw mass fluxes are the ones
-    the cells lose. Cells outside the span are dry and lose nothing.
+    evolved cells of the row next to an open node. Held material (see
+    :func:`_face_flux`) matters only between evolved cells, so the raw mass
+    fluxes of faces to open nodes are the ones the cells lose. Cells outside
+    the span are dry and lose nothing.
     """
     start = np.uintp(row) * nc
     outflow = 0.0
@@ -557,7 +633,7 @@ def _row_outflow(
 @nb.njit(**_PAR)
 def sweep(
     n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
-    face_gravity_y, face_nu_x, face_nu_y, static, lock, film, centripetal, seed_form, wb,
+    face_gravity_y, face_nu_x, face_nu_y, static, film, centripetal, seed_form, wb,
     conservative, boundary_nodes, boundary_start, bands, spans, slopes, fluxes, band_speed,
     band_outflow, predicted,
 ):  # fmt: skip
@@ -583,7 +659,8 @@ def sweep(
     above it (``fluxes``), and updates its nodes from those and the y-fluxes
     below it, kept from the row before. The fluxes never leave the cache.
     ``slopes`` and ``fluxes`` are scratch of the shapes
-    :func:`scratch_shapes` gives.
+    :func:`scratch_shapes` gives. ``static`` holds the rest flags that
+    :func:`mark_static` made from the same state (see :func:`_face_flux`).
     """
     n_rows = thickness.size // n_cols
     nc = np.uintp(n_cols)
@@ -618,7 +695,7 @@ def sweep(
             _store_row_fluxes(
                 fluxes, band, south, slopes, y_next, y_here, _ZERO,
                 np.uintp(first - 1) * nc, lo, hi, nc, thickness, v, u, bed, ky, kind,
-                face_gravity_y, face_nu_y, wb, conservative,
+                face_gravity_y, face_nu_y, static, Y_FLAGS, film, wb, conservative,
             )  # fmt: skip
         # The last row of the raster is perimeter: nothing above it, and
         # its x-faces join nodes that are not evolved.
@@ -636,20 +713,21 @@ def sweep(
             # interior rows the x-faces and the rates of change.
             _store_row_fluxes(
                 fluxes, band, north, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
-                thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, wb, conservative,
+                thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, static, Y_FLAGS,
+                film, wb, conservative,
             )  # fmt: skip
             fastest_y = max(fastest_y, _row_max(fluxes, band, north, lo, hi))
             if row > 0:
                 _store_row_fluxes(
                     fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
                     face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
-                    face_nu_x, wb, conservative,
+                    face_nu_x, static, 0, film, wb, conservative,
                 )  # fmt: skip
                 fastest_x = max(fastest_x, _row_max(fluxes, band, _X_FLUXES, face_lo, hi))
                 _rates_of_row(
                     band, row, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, slopes,
-                    y_here, fluxes, south, north, static, lock, film, centripetal, seed_form,
-                    wb, predicted, lo, hi,
+                    y_here, fluxes, south, north, film, centripetal, seed_form, wb,
+                    predicted, lo, hi,
                 )  # fmt: skip
                 outflow += _row_outflow(
                     band, row, nc, dx, dy, kind, fluxes, south, north, boundary_nodes,
@@ -663,48 +741,36 @@ def sweep(
 
 
 @nb.njit(inline="always", **_JIT)
-def _desingularised(h, qx, qy, film4):
-    """Velocities ``u = sqrt(2) H q / sqrt(H^4 + max(H^4, eps^4))`` and ``H u``.
+def _velocity(h, qx, qy, film):
+    """Velocities ``u = q / H`` of material thicker than the film, else zero.
 
-    Kurganov & Petrova (2007): equal to ``q / H`` for ``H >= eps`` and going
-    smoothly to zero in thinner films. Returns ``(u, v, H u, H v)``; the
-    momentum is reset to ``H u`` so that films carry no spurious speed.
+    Returns ``(u, v, qx, qy)``: a residual layer (``H <= film``, see
+    :func:`_held`) holds still, so its momentum is reset to zero.
     """
-    h4 = h * h * h * h
-    factor = math.sqrt(2.0) * h / math.sqrt(h4 + max(h4, film4))
-    dry = h <= 0.0
-    u = 0.0 if dry else factor * qx
-    v = 0.0 if dry else factor * qy
-    return u, v, 0.0 if dry else h * u, 0.0 if dry else h * v
-
-
-@nb.njit(inline="always", **_JIT)
-def _at_rest(kind, h, qx, qy, film):
-    """True for a wet evolved cell without momentum (a candidate to be static)."""
-    return (kind == ACTIVE) & (h > film) & (qx == 0.0) & (qy == 0.0)
+    moving = h > film
+    # Divided by 1 where dry, so that the division is safe to compute for
+    # every node and the select needs no branch.
+    safe = h if moving else 1.0
+    u = qx / safe if moving else 0.0
+    v = qy / safe if moving else 0.0
+    return u, v, (qx if moving else 0.0), (qy if moving else 0.0)
 
 
 @nb.njit(**_PAR)
-def desingularised_velocity(segments, thickness, qx, qy, film, kind, u, v):
-    """Desingularised velocities of the segments' nodes (see :func:`_desingularised`).
+def velocities(segments, thickness, qx, qy, film, u, v):
+    """Velocities of the segments' nodes (see :func:`_velocity`).
 
     ``segments`` holds ``(start, stop)`` node ranges (see :mod:`.region`).
-    ``qx`` and ``qy`` are reset to ``H u`` in place. Returns the number of
-    wet evolved cells then at rest (see :func:`mark_static`).
+    The momentum of residual layers is reset to zero in place.
     """
-    film4 = film**4
-    resting = 0
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
         for i in range(first, stop):
-            h = thickness[i]
-            ui, vi, pxi, pyi = _desingularised(h, qx[i], qy[i], film4)
+            ui, vi, pxi, pyi = _velocity(thickness[i], qx[i], qy[i], film)
             u[i] = ui
             v[i] = vi
             qx[i] = pxi
             qy[i] = pyi
-            resting += _at_rest(kind[i], h, pxi, pyi, film)
-    return resting
 
 
 @nb.njit(inline="always", **_JIT)
@@ -789,22 +855,258 @@ def velocity_gradients(
                 gradients[3, i] = dv_dy
 
 
-@nb.njit(**_PAR)
-def mark_static(segments, thickness, qx, qy, factor, kind, film, static):
-    """Flag the segments' wet cells that were at rest and that friction keeps at rest.
+@nb.njit(inline="always", **_JIT)
+def _face_drive(i, j, ahead, spacing, thickness, terrain, gravity_row, bed, face_gravity,
+                face_nu, wb):  # fmt: skip
+    """What drives the material between nodes ``i`` and ``j`` from ``i`` to ``j``.
 
-    Returns the number of static cells. None can be static where no cell is
-    at rest to begin with, which :func:`desingularised_velocity` and
-    :func:`combine_stage` count, so that the solver can skip this pass.
+    Per unit width, projected with the face's inverse metric: the pressures
+    of the two sides on the face per unit earth-pressure coefficient, ``1/2
+    g_f H^2``, and gravity along the bed on the material of mean thickness
+    between the two cell centres. ``ahead`` is True if ``j`` lies on the
+    positive side of ``i``. Returns ``(pressure of i, pressure of j,
+    gravity, mass)``; the force is ``K_i p_i - K_j p_j + gravity``, and the
+    mass per unit width (per unit bulk density) turns it into an
+    acceleration.
     """
+    face = i if ahead else j
+    h_i = thickness[i]
+    h_j = thickness[j]
+    mean_h = 0.5 * (h_i + h_j)
+    toward = 1.0 if ahead else -1.0
+    drive = toward * 0.5 * (terrain[gravity_row, i] + terrain[gravity_row, j]) * spacing
+    # With hydrostatic reconstruction the bed slope is not in the driving
+    # gravity of the terrain (see reference_plane_terrain).
+    normal_gravity = 0.5 * (terrain[NORMAL_GRAVITY, i] + terrain[NORMAL_GRAVITY, j])
+    drive = drive - normal_gravity * (bed[j] - bed[i]) if wb else drive
+    projection = math.sqrt(face_nu[face])
+    scale = 0.5 * face_gravity[face] * projection
+    return (
+        scale * (h_i * h_i),
+        scale * (h_j * h_j),
+        mean_h * drive * projection,
+        mean_h * spacing,
+    )
+
+
+@nb.njit(inline="always", **_JIT)
+def _face_friction(i, j, terrain, static_friction):
+    """Static friction per unit mass between nodes ``i`` and ``j``, ``mu_0 N`` (m/s^2)."""
+    return (
+        0.25 * (static_friction[i] + static_friction[j])
+        * (terrain[NORMAL_GRAVITY, i] + terrain[NORMAL_GRAVITY, j])
+    )  # fmt: skip
+
+
+@nb.njit(inline="always", **_JIT)
+def _least_push(slope, offset, k_low, k_high):
+    """The smallest ``K slope + offset`` over ``k_low <= K <= k_high``."""
+    return offset + slope * (k_low if slope > 0.0 else k_high)
+
+
+@nb.njit(inline="always", **_JIT)
+def _nearest_to_zero(slope, offset, k_low, k_high):
+    """The value of ``K slope + offset`` nearest zero over ``k_low <= K <= k_high``."""
+    low = offset + slope * k_low
+    high = offset + slope * k_high
+    crosses = (low <= 0.0) != (high <= 0.0)
+    return 0.0 if crosses else (low if abs(low) < abs(high) else high)
+
+
+@nb.njit(inline="always", **_JIT)
+def _slow(i, u, v, terrain, static_friction, dt):
+    """True if node ``i`` moves slower than static friction's speed loss in a step ``dt``.
+
+    ``|U| <= dt mu_0 N``, with ``|U|`` the 3-D speed: friction stops such
+    material within the step unless something drives it.
+    """
+    w = u[i] * terrain[SLOPE_X, i] + v[i] * terrain[SLOPE_Y, i]
+    stoppable = dt * static_friction[i] * terrain[NORMAL_GRAVITY, i]
+    return u[i] * u[i] + v[i] * v[i] + w * w <= stoppable * stoppable
+
+
+@nb.njit(inline="always", **_JIT)
+def _eligible(j, u, v, terrain, static_friction, dt, previous):
+    """True if material at rest at node ``j`` may be held: it was static in the
+    ``previous`` flags, or it has come to rest since (it was not at rest
+    then). A cell at rest that the previous flags did not hold stays
+    unheld until it moves again (see :func:`mark_static`)."""
+    flags = previous[j]
+    was_static = (flags & STATIC) != 0
+    new_at_rest = _slow(j, u, v, terrain, static_friction, dt) & ((flags & RESTING) == 0)
+    return was_static | new_at_rest
+
+
+@nb.njit(inline="always", **_JIT)
+def _supports(j, ahead, thickness, u, v, normal, terrain, static_friction, film, dt, previous):
+    """True if node ``j`` can bear a lateral stress of material at rest beside it.
+
+    Dry ground, walls and residual layers can, and so can material that
+    flows into the cell beside (it enters a held cell, see
+    :func:`_face_flux`; ``ahead`` if ``j`` lies on the positive side) and
+    material at rest that may be held itself (see :func:`_eligible`).
+    Material at rest that is about to move away cannot: a cell is not
+    propped up by a neighbour that is not held.
+    """
+    into = (normal[j] < 0.0) if ahead else (normal[j] > 0.0)
+    held = _eligible(j, u, v, terrain, static_friction, dt, previous)
+    return (thickness[j] <= film) | into | held
+
+
+@nb.njit(inline="always", **_JIT)
+def _axis_drive(
+    i, stride, spacing, thickness, u, v, normal, k_coef, kind, terrain, gravity_row, bed,
+    face_gravity, face_nu, static_friction, k_low, k_high, film, dt, previous, wb,
+):  # fmt: skip
+    """Along one axis: whether material at rest at ``i`` yields across a face, the
+    least driving acceleration of the cell along the axis (m/s^2), and the
+    :data:`PUSHES_UP` and :data:`PUSHES_DOWN` flags of its face above.
+
+    ``normal`` is the velocity along the axis. Beside a neighbour that
+    supports it (see :func:`_supports`), material at rest may take any
+    earth-pressure coefficient between the closure's limits at rest,
+    ``k_low`` and ``k_high`` (a statically admissible lateral stress: the
+    active and passive limits of a Mohr-Coulomb material), the same on both
+    sides of the face; beside one that does not, any coefficient from the
+    lower limit up to the closure's face coefficient: material can always
+    relax its lateral stress towards the active limit, but a neighbour that
+    is not held cannot prop it up with more than the closure gives.
+
+    A face to an evolved neighbour *yields* if, for every admissible
+    coefficient, the force that drives the material between the two nodes
+    out of ``i`` (see :func:`_face_drive`) exceeds the static friction the
+    bed can exert on it, ``mu_0 N`` times its mass (the two nodes' means).
+    The cell's acceleration along the axis is the mean of its two faces'
+    (the one face's next to a node that is not evolved, none towards a
+    wall), with the admissible coefficient that makes it least.
+
+    The flags say whether the material on the face above is driven up
+    across it, or down, harder than static friction holds it, with the
+    closure's coefficients on both sides: where one side is held, whether
+    the other pushes into it (see :func:`_face_flux`).
+    """
+    low = i - stride
+    high = i + stride
+    p_i, p_high, g_high, mass_high = _face_drive(
+        i, high, True, spacing, thickness, terrain, gravity_row, bed, face_gravity, face_nu, wb
+    )  # fmt: skip
+    _, p_low, g_low, mass_low = _face_drive(
+        i, low, False, spacing, thickness, terrain, gravity_row, bed, face_gravity, face_nu, wb
+    )  # fmt: skip
+    c_high = p_i - p_high
+    c_low = p_i - p_low
+    evolved_high = _holds_state(kind[high])
+    evolved_low = _holds_state(kind[low])
+    held_high = _supports(
+        high, True, thickness, u, v, normal, terrain, static_friction, film, dt, previous
+    )  # fmt: skip
+    held_low = _supports(
+        low, False, thickness, u, v, normal, terrain, static_friction, film, dt, previous
+    )  # fmt: skip
+    k_face_high = 0.5 * (k_coef[i] + k_coef[high])
+    k_face_low = 0.5 * (k_coef[i] + k_coef[low])
+    holds_high = _face_friction(i, high, terrain, static_friction) * mass_high
+    holds_low = _face_friction(i, low, terrain, static_friction) * mass_low
+    least_high = _least_push(
+        c_high, g_high, k_low if held_high else min(k_low, k_face_high),
+        k_high if held_high else k_face_high,
+    )  # fmt: skip
+    least_low = _least_push(
+        c_low, g_low, k_low if held_low else min(k_low, k_face_low),
+        k_high if held_low else k_face_low,
+    )  # fmt: skip
+    yields = (evolved_high & (least_high > holds_high)) | (evolved_low & (least_low > holds_low))
+    # Along +axis, per unit mass; a face without mass drives nothing.
+    scale_high = 1.0 / mass_high if mass_high > 0.0 else 0.0
+    scale_low = -1.0 / mass_low if mass_low > 0.0 else 0.0
+    weight_high = 0.5 if evolved_low else 1.0
+    weight_low = 0.5 if evolved_high else 1.0
+    weight_high = weight_high * scale_high if evolved_high else 0.0
+    weight_low = weight_low * scale_low if evolved_low else 0.0
+    supported = held_high & held_low
+    along = _nearest_to_zero(
+        weight_high * c_high + weight_low * c_low,
+        weight_high * g_high + weight_low * g_low,
+        k_low if supported else min(k_low, k_coef[i]),
+        k_high if supported else k_coef[i],
+    )  # fmt: skip
+    along = along if (kind[high] != WALL) | (along < 0.0) else 0.0
+    along = along if (kind[low] != WALL) | (along > 0.0) else 0.0
+    push = k_coef[i] * p_i - k_coef[high] * p_high + g_high
+    flags = (PUSHES_UP if push > holds_high else 0) | (PUSHES_DOWN if -push > holds_high else 0)
+    return yields, along, flags
+
+
+@nb.njit(**_PAR)
+def mark_static(
+    segments, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
+    face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, previous,
+    static,
+):  # fmt: skip
+    """Flag the segments' cells that friction holds at rest; returns their number.
+
+    ``static`` gets the :data:`STATIC` flag and, for the faces above each
+    node, the flags of :func:`_axis_drive` (those of the y-face shifted by
+    :data:`Y_FLAGS`).
+
+    A wet evolved cell *at rest* (thicker than the film, and slower than
+    the speed ``dt mu_0 N`` that static friction takes from it in a step
+    ``dt``, the last step's, so that friction stops it within the step
+    unless something drives it) is *static* unless the material between it
+    and a neighbour is driven out of it across their face harder than the
+    bed's static friction can hold (the interface yield test of George &
+    Iverson 2014, D-Claw), or the cell as a whole is (the driving
+    accelerations of its faces combined along both axes exceed ``mu_0 N``),
+    for every admissible lateral stress (see :func:`_axis_drive`). A static
+    cell sends nothing across its faces (see :func:`_face_flux`) and stays
+    at rest: what would set it moving is held by friction.
+
+    ``k_rest`` holds the closure's limits at rest (shape ``(2, 1)`` or ``(2,
+    n_nodes)``; ``(2, 0)``: the closure's coefficients ``kx``, ``ky``
+    themselves). Which neighbours at rest are held is known only once the
+    cells are flagged: a pass reads the ``previous`` pass's flags (of this
+    stage, or of the stage before) and flags only cells that may be held
+    (see :func:`_eligible`), so that the held cells shrink, pass after
+    pass, to a set that holds itself; the solver makes passes until the
+    flags do not change. The test reads the state and the terrain only, so it is
+    made before the sweep of a stage.
+    """
+    nc = np.uintp(n_cols)
     count = 0
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
         for i in range(first, stop):
-            is_static = _at_rest(kind[i], thickness[i], qx[i], qy[i], film) & (
-                factor[i] == 0.0
-            )
-            static[i] = is_static
+            # Dry nodes hold nothing, and the faces above them need no flags
+            # (see _face_flux: a dry side is never pushed into). Most of the
+            # region's halo is dry, and this loop is not vectorised anyway.
+            if thickness[i] <= 0.0:
+                static[i] = 0
+                continue
+            columns = k_rest.shape[1]
+            j = _ZERO if columns == 1 else i
+            k_low = k_rest[0, j] if columns else kx[i]
+            k_high = k_rest[1, j] if columns else kx[i]
+            yields_x, a_x, flags_x = _axis_drive(
+                i, _ONE, dx, thickness, u, v, u, kx, kind, terrain, GRAVITY_X, bed,
+                face_gravity_x, face_nu_x, static_friction, k_low, k_high, film, dt,
+                previous, wb,
+            )  # fmt: skip
+            k_low = k_rest[0, j] if columns else ky[i]
+            k_high = k_rest[1, j] if columns else ky[i]
+            yields_y, a_y, flags_y = _axis_drive(
+                i, nc, dy, thickness, u, v, v, ky, kind, terrain, GRAVITY_Y, bed,
+                face_gravity_y, face_nu_y, static_friction, k_low, k_high, film, dt,
+                previous, wb,
+            )  # fmt: skip
+            holds = math.hypot(a_x, a_y) <= static_friction[i] * terrain[NORMAL_GRAVITY, i]
+            slow = _slow(i, u, v, terrain, static_friction, dt)
+            resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
+            eligible = _eligible(i, u, v, terrain, static_friction, dt, previous)
+            is_static = resting & eligible & holds & (not yields_x) & (not yields_y)
+            static[i] = (
+                (STATIC if is_static else 0) | (RESTING if resting else 0) | flags_x
+                | (flags_y << Y_FLAGS)
+            )  # fmt: skip
             count += is_static
     return count
 
@@ -817,50 +1119,38 @@ def combine_stage(
     """``state = keep * old + (1 - keep) * (new with friction factor)``.
 
     ``keep`` is 0 for the first SSP-RK2 stage and 1/2 for the second. The
-    desingularised velocities of the combined state go to ``u`` and ``v``
-    (and its momentum is reset to ``H u``, see :func:`_desingularised`), so
-    that the next stage and the hazard maps find them ready. The state at
-    the end of a step (``keep > 0``) is desingularised twice: a no-op to
-    round-off where ``H >= eps``, but in films it damps ``u`` a second time,
-    as the scheme has always done (the first stage of a step once
-    desingularised its state again).
+    velocities of the combined state go to ``u`` and ``v`` (and the
+    momentum of residual layers is reset to zero, see :func:`_velocity`),
+    so that the next stage and the hazard maps find them ready.
 
     Nodes that are not evolved hold no material: their state is set to zero
     (which it already is) rather than skipped, so that the loop has no
     branch and vectorises.
 
-    Only the segments' nodes are combined.
-
-    Returns the number of wet evolved cells at rest in the combined state
-    (see :func:`mark_static`).
+    Only the segments' nodes are combined. Returns the number of nodes that
+    move (velocity not zero) in the combined state.
     """
-    film4 = film**4
-    resting = 0
+    moving = 0
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
         for i in range(first, stop):
             active = kind[i] == ACTIVE
-            f = 0.0 if static[i] else factor[i]
+            f = 0.0 if static[i] & STATIC else factor[i]
             # A cell that friction stops in the second stage stops at the end
             # of the step: averaging with the old momentum would only halve
             # it, step after step, and a deposit would never come to rest.
-            moving = 0.0 if keep > 0.0 and f == 0.0 else 1.0
+            still = 0.0 if keep > 0.0 and f == 0.0 else 1.0
             h = keep * thickness_old[i] + (1.0 - keep) * thickness_new[i]
-            px = moving * (keep * qx_old[i] + (1.0 - keep) * f * qx_new[i])
-            py = moving * (keep * qy_old[i] + (1.0 - keep) * f * qy_new[i])
-            ui, vi, pxi, pyi = _desingularised(h, px, py, film4)
-            # Both computed and one kept, so that the loop has no branch.
-            uj, vj, pxj, pyj = _desingularised(h, pxi, pyi, film4)
-            twice = keep > 0.0
-            ui, vi = (uj if twice else ui), (vj if twice else vi)
-            pxi, pyi = (pxj if twice else pxi), (pyj if twice else pyi)
+            px = still * (keep * qx_old[i] + (1.0 - keep) * f * qx_new[i])
+            py = still * (keep * qy_old[i] + (1.0 - keep) * f * qy_new[i])
+            ui, vi, pxi, pyi = _velocity(h, px, py, film)
             thickness[i] = h if active else 0.0
             qx[i] = pxi if active else 0.0
             qy[i] = pyi if active else 0.0
             u[i] = ui if active else 0.0
             v[i] = vi if active else 0.0
-            resting += _at_rest(kind[i], h, pxi, pyi, film)
-    return resting
+            moving += active & ((ui != 0.0) | (vi != 0.0))
+    return moving
 
 
 @nb.njit(**_PAR)
@@ -872,8 +1162,8 @@ def update_peaks(
 
     The speed, pressure and momentum-flux maps count only material deeper
     than ``arrival_depth``: thinner films carry no hazard, and their
-    desingularised velocities (a numerical device) can flash to hundreds of
-    m/s at the sharp edge of a fresh release.
+    velocities ``q / H`` (of a small momentum over a small thickness) can
+    flash to hundreds of m/s at the sharp edge of a fresh release.
     """
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
@@ -894,25 +1184,18 @@ def update_peaks(
 
 
 @nb.njit(cache=True, nogil=True)
-def fill_looped(ghosts, partners, thickness, qx, qy, u, v, kx, ky):
-    """Copy the state of each partner cell into its looped boundary node.
+def fill_looped(ghosts, partners, values):
+    """Copy each partner cell's value into its looped boundary node.
 
     A looped node on one edge of the raster stands for the cell next to the
-    opposite edge (Landlab's periodic boundaries). Its copy feeds the face
-    flux to its inner neighbour, while the limited differences next to it
-    are first order on both sides of the seam, so that the two copies of
-    each seam face carry the same flux and mass is conserved.
+    opposite edge (Landlab's periodic boundaries). Its copy of the state
+    feeds the face flux to its inner neighbour, while the limited
+    differences next to it are first order on both sides of the seam, so
+    that the two copies of each seam face carry the same flux and mass is
+    conserved.
     """
     for k in range(ghosts.size):
-        g = ghosts[k]
-        p = partners[k]
-        thickness[g] = thickness[p]
-        qx[g] = qx[p]
-        qy[g] = qy[p]
-        u[g] = u[p]
-        v[g] = v[p]
-        kx[g] = kx[p]
-        ky[g] = ky[p]
+        values[ghosts[k]] = values[partners[k]]
 
 
 @nb.njit(inline="always", **_JIT)

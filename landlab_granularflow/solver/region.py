@@ -96,7 +96,7 @@ class ActiveRegion:
     >>> thickness = np.zeros(40 * 30)
     >>> thickness[17 * 30 + 15] = 1.0
     >>> region = ActiveRegion((40, 30), 16)
-    >>> region.find(thickness, np.zeros((1, 40 * 30)), np.zeros(40 * 30, dtype=np.uint8))
+    >>> region.find(thickness, np.zeros((1, 40 * 30)))
     >>> region.bands
     array([0, 1])
     >>> region.spans[region.bands]
@@ -162,7 +162,7 @@ class ActiveRegion:
         self._touched[:] = self.spans
         return self._touched_segments[:n_segments]
 
-    def find(self, thickness, cleared, static, *, everywhere=False):
+    def find(self, thickness, cleared, *, everywhere=False):
         """Find the region of ``thickness``; clear what leaves it.
 
         Parameters
@@ -171,8 +171,6 @@ class ActiveRegion:
             Material thickness; nodes with ``thickness > 0`` are wet.
         cleared : ndarray of float, shape (n_arrays, n_nodes)
             Arrays set to zero at the nodes that leave the region.
-        static : ndarray of uint8, shape (n_nodes,)
-            Flags set to zero at the nodes that leave the region.
         everywhere : bool, optional
             Scan every node rather than the previous region (after the state
             was set from outside).
@@ -186,8 +184,8 @@ class ActiveRegion:
         )
         _band_spans(self._row_wet, self._band_rows, self._n_cols, HALO, self._new_spans)
         _clear_leaving(
-            self._n_cols, self._band_rows, self.spans, self._new_spans, self.bands,
-            cleared, static,
+            self._n_rows, self._n_cols, self._band_rows, self.spans, self._new_spans,
+            self.bands, cleared,
         )  # fmt: skip
         self.spans[:] = self._new_spans
         self._index()
@@ -250,9 +248,8 @@ def _band_spans(row_wet, band_rows, n_cols, halo, spans):
 
 
 @nb.njit(**_PAR)
-def _clear_leaving(n_cols, band_rows, old_spans, new_spans, bands, cleared, static):
+def _clear_leaving(n_rows, n_cols, band_rows, old_spans, new_spans, bands, cleared):
     """Zero the nodes of the old tiles ``bands`` that the new spans leave out."""
-    n_rows = static.size // n_cols
     for k in nb.prange(bands.size):
         band = bands[k]
         lo, hi = new_spans[band, 0], new_spans[band, 1]
@@ -261,7 +258,6 @@ def _clear_leaving(n_cols, band_rows, old_spans, new_spans, bands, cleared, stat
             for col in range(old_spans[band, 0], old_spans[band, 1]):
                 if col < lo or col >= hi:
                     i = start + col
-                    static[i] = 0
                     for a in range(cleared.shape[0]):
                         cleared[a, i] = 0.0
 

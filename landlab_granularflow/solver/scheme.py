@@ -7,21 +7,56 @@ scratch arrays of a stage, and the time loop. Geometry comes from a
 :class:`~landlab_granularflow.rheology.EarthPressure` and a
 :class:`~landlab_granularflow.rheology.BasalFriction`.
 
-One stage (spec section 5, ``dem_metric.md`` section 3.2):
+One stage:
 
-1. desingularised velocities ``u = q / H`` (Kurganov-Petrova): the SSP-RK2
-   combination (step 7) leaves those of its result ready (see
+1. velocities ``u = q / H``, zero in residual layers (``H`` at most
+   :attr:`FiniteVolumeSolver.film_thickness`): the SSP-RK2 combination
+   (step 6) leaves those of its result ready (see
    :func:`._kernels.combine_stage`);
 2. velocity gradients and earth-pressure coefficients, if the closure needs
    them;
-3. limited reconstruction and Rusanov fluxes on every face, and the wave
-   speeds that choose the step in the first stage;
-4. node update without friction, the forces projected by ``G^-1``;
+3. the cells that friction holds at rest (:func:`._kernels.mark_static`);
+4. limited reconstruction and Rusanov fluxes on every face, and the wave
+   speeds that choose the step in the first stage; node update without
+   friction, the forces projected by ``G^-1``;
 5. basal friction as an implicit projection of the predicted momentum;
-6. the static-face lock: faces between cells that friction holds at rest
-   (or dry ones) carry no flux, and step 3-5 are repeated once if any cell
-   is static;
-7. SSP-RK2 combination, and the velocities of the combined state.
+6. SSP-RK2 combination, and the velocities of the combined state.
+
+Rest states. Material is held at rest in two ways, exactly: a held cell
+keeps its thickness and zero velocity bit for bit.
+
+* A *residual layer* (thinner than the film thickness) has zero velocity
+  and keeps its momentum at zero. It sends nothing across its faces;
+  material that flows towards it enters it, upwind, so that a flow
+  arriving over a residual layer takes it along again once the cell is
+  thicker than the film. Its mass stays in the state and in every volume.
+* A *static* cell is a cell at rest (slower than the speed that static
+  friction ``mu_0 N`` takes from it in one step) for which some lateral
+  stress between the closure's limits at rest (``K_act`` and ``K_pas`` for
+  Savage-Hutter, ``K = 1`` for the hydraulic closure) balances gravity
+  and the pressures of its neighbours on every face and on the cell as a
+  whole within static friction: a Coulomb material at rest carries any
+  statically admissible stress (Savage & Hutter 1989; the yield test of
+  an interface as in George & Iverson 2014). A static cell sends nothing
+  across its faces and its momentum is set to zero; a moving neighbour's
+  material enters it upwind, and each side of such a face feels its own
+  pressure. This is what keeps the edge of a pile at rest on a flank
+  steeper than the friction angle: the centred (Rusanov) flux of a face
+  between a pile and a thin moving edge would carry material up the
+  flank, out of the pile, for ever. For the same reason material at rest
+  that a neighbour flows into takes that flow in upwind on that face, held
+  or not.
+
+Once a step leaves every velocity zero, the material is at rest
+(:attr:`FiniteVolumeSolver.at_rest`) and the solver takes no further step.
+
+The test cannot stop what must move: a cell is static only if friction
+alone would stop it within the step and no admissible stress drives it
+past static friction; material driven harder than that, for every
+admissible stress, is advanced by the plain scheme. On a plane steeper
+than the friction angle no cell is ever static, so the sliding layer
+accelerates as ``g (sin theta - mu cos theta)``, and a dam breaks as
+without the test wherever its pressure exceeds friction.
 
 Steps 3 and 4 are one pass, :func:`._kernels.sweep`, which keeps the fluxes
 of a few rows in cache instead of storing them and leaves each node's rate
@@ -42,10 +77,14 @@ import numpy as np
 from . import _kernels as kernels
 from .region import ActiveRegion
 from .region import every_node
-from .region import fill_segments
 
 #: How often a step is halved before the solver gives up on positivity.
 MAX_STEP_HALVINGS = 30
+#: Most passes of the rest test in a stage (see FiniteVolumeSolver._mark_static).
+#: After the first, each pass only removes cells, so the passes end once the
+#: flags settle; a release at rest whose rear is held by cells that cannot
+#: hold themselves takes two passes per cell of it.
+MAX_REST_PASSES = 1000
 
 #: Bytes by which the rows of a :func:`node_table` are staggered within a
 #: 4 KiB page: nine cache lines, so that up to 64 rows start on distinct
@@ -141,6 +180,12 @@ class FiniteVolumeSolver:
         self.set_geometry(kind, terrain)
         self._dx, self._dy = (float(s) for s in spacing)
         self.earth_pressure = earth_pressure
+        # The coefficients a mass at rest may take (see kernels.mark_static);
+        # no columns: the closure's own.
+        rest_range = earth_pressure.rest_range()
+        self._k_rest = np.ascontiguousarray(
+            np.zeros((2, 0)) if rest_range is None else np.atleast_2d(rest_range), dtype=float
+        )
         self.basal_friction = basal_friction
         self.cfl = cfl
         self.speed_limit = float(speed_limit)
@@ -173,8 +218,20 @@ class FiniteVolumeSolver:
         self._normal_load = self._prediction[kernels.PREDICTED_NORMAL_LOAD, :n]
         self._normal_thickness = self._prediction[kernels.PREDICTED_NORMAL_THICKNESS, :n]
         self._factor = np.zeros(n, dtype=self._dtype)
+        # Static friction coefficients of the basal law, for the yield test
+        # of material at rest (filled once if the law's do not change).
+        self._static_friction = np.zeros(n, dtype=self._dtype)
+        # Cells that friction holds at rest, and the flags of the pass before
+        # (see kernels.mark_static).
         self._static = np.zeros(n, dtype=np.uint8)
-        self._static_count = 0
+        self._previous = np.zeros(n, dtype=np.uint8)
+        # Nodes that moved or changed in the last step (None: no step since
+        # the state was set), and the time at which the state came to rest.
+        self._moving = None
+        self.came_to_rest = None
+        # The last step, s: material slower than static friction stops in it
+        # counts as at rest (see kernels.mark_static).
+        self._last_step = 0.0
         self._kx = np.ones(n, dtype=self._dtype)
         self._ky = np.ones(n, dtype=self._dtype)
         self._gradients = np.zeros((4, n), dtype=self._dtype)
@@ -212,8 +269,7 @@ class FiniteVolumeSolver:
             self._boundary_nodes, np.arange(self._n_rows + 1) * self._n_cols
         )
         self._ghosts, self._partners = looped_partners(kind)
-        # Cells at rest in the state (None: not known, see _stage).
-        self._resting = None
+        self._static_friction_known = False
         if hasattr(self, "_region"):
             self._region.set_tracking(self._track_region and not self._ghosts.size)
         self.terrain = terrain
@@ -291,6 +347,19 @@ class FiniteVolumeSolver:
         return every_node(self._kind.size) if self.has_looped_nodes else touched
 
     @property
+    def at_rest(self):
+        """True if the last step left every velocity zero: the material is at rest.
+
+        Friction then holds every cell, the static ones exactly and the
+        others within the step. :meth:`advance` takes no further step: it
+        would leave a static deposit as it is, and between cells that
+        friction stops within each step the centred flux would only creep
+        material at zero velocity, which is numerical, not physical. False
+        until a step has been taken from a state set by :meth:`set_state`.
+        """
+        return self._moving == 0
+
+    @property
     def active_node_count(self):
         """Number of nodes the next step visits."""
         return self._region.n_nodes
@@ -311,9 +380,16 @@ class FiniteVolumeSolver:
         np.multiply(self.thickness, np.where(active, u, 0.0), out=self.qx)
         np.multiply(self.thickness, np.where(active, v, 0.0), out=self.qy)
         self._find_region(everywhere=True)
-        # Twice, as every step leaves its state (see kernels.combine_stage).
         self._update_velocity(self.thickness, self.qx, self.qy)
-        self._resting = self._update_velocity(self.thickness, self.qx, self.qy)
+        self._forget_rest()
+
+    def _forget_rest(self):
+        """A state set from outside: no step has shown it at rest, and every cell
+        at rest may be held."""
+        self._moving = None
+        self.came_to_rest = None
+        self._static.fill(0)
+        self._previous.fill(0)
 
     def checkpoint(self):
         """The exact state, for a restart: a dict of arrays (copies).
@@ -325,8 +401,14 @@ class FiniteVolumeSolver:
         state = {name: getattr(self, name).copy() for name in names}
         return {**state, "kx": self._kx.copy(), "ky": self._ky.copy()}
 
-    def restore(self, checkpoint):
-        """Continue from a :meth:`checkpoint` of a solver of the same raster."""
+    def restore(self, checkpoint, last_step, came_to_rest=None):
+        """Continue from a :meth:`checkpoint` of a solver of the same raster.
+
+        ``last_step`` is the length of the last step before the checkpoint,
+        s: the rest test of the next step depends on it (see
+        :func:`._kernels.mark_static`). ``came_to_rest`` is the checkpoint's
+        :attr:`came_to_rest`: a state at rest stays so when restored.
+        """
         # Only evolved cells and looped nodes (copies of cells) hold material:
         # a checkpoint of the raster with other node kinds brings none onto
         # this one's boundaries, which keeps the state dry outside the region.
@@ -340,12 +422,14 @@ class FiniteVolumeSolver:
         for stage in self._stage_state:
             stage.fill(0.0)
         self._find_region(everywhere=True)
-        self._resting = None
+        self._update_velocity(self.thickness, self.qx, self.qy)
+        self._forget_rest()
+        self._moving = None if came_to_rest is None else 0
+        self.came_to_rest = came_to_rest
+        self._last_step = float(last_step)
 
     def _find_region(self, everywhere=False):
-        self._region.find(
-            self.thickness, self._dry_outside, self._static, everywhere=everywhere
-        )
+        self._region.find(self.thickness, self._dry_outside, everywhere=everywhere)
 
     def volume(self):
         """Volume of material on the evolved cells, m^3."""
@@ -359,11 +443,15 @@ class FiniteVolumeSolver:
         # every step leave them), so asking for the step changes nothing.
         self._find_region()
         self._coefficients(state)
-        self._sweep(state, lock=False)
+        self._sweep(state)
         return self._cfl_step(math.inf, math.nan)
 
     def advance(self, duration, *, start_time=0.0, peaks=None):
         """Advance the state by exactly ``duration`` seconds.
+
+        A state at rest (see :attr:`at_rest`) is not stepped further;
+        :attr:`came_to_rest` is then the time (on the clock of
+        ``start_time``) from which it has not changed.
 
         Parameters
         ----------
@@ -381,27 +469,29 @@ class FiniteVolumeSolver:
         outflow : float
             Volume that left through open boundaries, m^3.
         last_step : float
-            Length of the last step, s.
+            Length of the last step taken (this call's or before), s.
         """
         elapsed = 0.0
         steps = 0
         outflow = 0.0
-        dt = 0.0
+        dt = self._last_step
         while elapsed < duration:
+            if self.at_rest:
+                break
             remaining = duration - elapsed
             dt, lost = self._step(remaining, start_time + elapsed)
             # Land exactly on ``duration`` whatever the rounding of the sum.
             elapsed = duration if dt >= remaining else elapsed + dt
+            if self.at_rest:
+                self.came_to_rest = start_time + elapsed
             outflow += lost
             steps += 1
             if peaks is not None:
                 peaks.update(start_time + elapsed, self)
         if self._ghosts.size:
             # The looped nodes show the state they stand for.
-            kernels.fill_looped(
-                self._ghosts, self._partners, self.thickness, self.qx, self.qy, self.u,
-                self.v, self._kx, self._ky,
-            )  # fmt: skip
+            for values in (self.thickness, self.qx, self.qy, self.u, self.v, self._kx, self._ky):
+                kernels.fill_looped(self._ghosts, self._partners, values)
         return steps, outflow, dt
 
     def _step(self, remaining, time):
@@ -418,16 +508,17 @@ class FiniteVolumeSolver:
         state = (self.thickness, self.qx, self.qy)
         longest = remaining
         for _ in range(MAX_STEP_HALVINGS):
-            dt, out_first, overshot = self._stage(state, None, longest, time, self._resting)
+            dt, out_first, overshot = self._stage(state, None, longest, time)
             if not overshot:
-                resting = self._combine(0.0, stage, stage)
-                _, out_second, overshot = self._stage(stage, dt, longest, time, resting)
+                self._combine(0.0, stage, stage)
+                _, out_second, overshot = self._stage(stage, dt, longest, time)
             if not overshot:
                 break
             longest = 0.5 * dt
         else:
             raise self._instability(time, float(self._band_speed.max()), positivity=True)
-        self._resting = self._combine(0.5, state, state)
+        self._moving = self._combine(0.5, state, state)
+        self._last_step = dt
         if self.earth_pressure.carries_history:
             self._carry_coefficients(dt)
         return dt, 0.5 * dt * (out_first + out_second)
@@ -450,7 +541,7 @@ class FiniteVolumeSolver:
         """SSP-RK2 combination of ``old`` and the prediction into ``out``.
 
         Also leaves the velocities of ``out`` in :attr:`u` and :attr:`v`;
-        returns the number of cells at rest in ``out``.
+        returns the number of nodes that move in ``out``.
         """
         return kernels.combine_stage(
             self.segments, keep, *old, *self._predicted, self._factor, self._static,
@@ -458,9 +549,9 @@ class FiniteVolumeSolver:
         )  # fmt: skip
 
     def _update_velocity(self, thickness, qx, qy):
-        """Desingularise a state in place; returns the number of cells at rest."""
-        return kernels.desingularised_velocity(
-            self.segments, thickness, qx, qy, self.film_thickness, self._kind, self.u, self.v
+        """Velocities of a state, residual layers held (see kernels.velocities)."""
+        kernels.velocities(
+            self.segments, thickness, qx, qy, self.film_thickness, self.u, self.v
         )
 
     def _coefficients(self, state):
@@ -484,11 +575,10 @@ class FiniteVolumeSolver:
         else:
             self.earth_pressure.coefficients(self._gradients, self._kx, self._ky, self.segments)
         if self._ghosts.size:
-            kernels.fill_looped(
-                self._ghosts, self._partners, *state, self.u, self.v, self._kx, self._ky
-            )
+            for values in (*state, self.u, self.v, self._kx, self._ky):
+                kernels.fill_looped(self._ghosts, self._partners, values)
 
-    def _sweep(self, state, *, lock):
+    def _sweep(self, state):
         """Face fluxes, wave speeds and rates of change of ``state``.
 
         See :func:`._kernels.sweep`; the coefficients and the velocities in
@@ -499,12 +589,49 @@ class FiniteVolumeSolver:
         self._band_speed.fill(0.0)
         kernels.sweep(
             self._n_cols, self._dx, self._dy, state[0], self.u, self.v, self._kx, self._ky,
-            self._kind, *self._terrain_arrays, self._static, lock, self.film_thickness,
+            self._kind, *self._terrain_arrays, self._static, self.film_thickness,
             self._centripetal, self._seed_form, self._well_balanced, not self._seed_form,
             self._boundary_nodes, self._boundary_start, self._region.bands,
             self._region.spans, *self._scratch, self._band_speed, self._band_outflow,
             self._prediction,
         )  # fmt: skip
+
+    def _mark_static(self, state):
+        """Flag the cells of ``state`` that friction holds at rest (see kernels.mark_static).
+
+        Passes until the number of static cells does not change; each
+        reads the flags of the pass before, of this stage or the last.
+        """
+        if not self._static_friction_known:
+            self._update_static_friction(state[0])
+        count = None
+        for _ in range(MAX_REST_PASSES):
+            self._static, self._previous = self._previous, self._static
+            last, count = count, kernels.mark_static(
+                self.segments, self._n_cols, self._dx, self._dy, state[0], self.u, self.v,
+                self._kx, self._ky, self._kind, *self._terrain_arrays, self._static_friction,
+                self._k_rest, self.film_thickness, self._well_balanced, self._last_step,
+                self._previous, self._static,
+            )  # fmt: skip
+            if self._ghosts.size:
+                kernels.fill_looped(self._ghosts, self._partners, self._static)
+            if count == last or count == 0:
+                break
+
+    def _update_static_friction(self, thickness):
+        """The basal law's static friction coefficients for ``thickness`` (vertical, m).
+
+        Laws whose coefficients do not depend on the thickness are asked
+        once, for every node; the others before every sweep, for the region.
+        """
+        varies = self.basal_friction.static_friction_varies
+        segments = self.segments if varies else every_node(self._kind.size)
+        self.basal_friction.static_friction(
+            thickness, self.terrain.cosine, self._static_friction, segments
+        )
+        if self._ghosts.size:
+            kernels.fill_looped(self._ghosts, self._partners, self._static_friction)
+        self._static_friction_known = not varies
 
     def _cfl_step(self, remaining, time):
         """The step: the CFL condition of the state, and an acceleration bound.
@@ -528,35 +655,18 @@ class FiniteVolumeSolver:
             dt = min(dt, math.sqrt(self.cfl * min(self._dx, self._dy) / self._acceleration))
         return min(dt, remaining)
 
-    def _stage(self, state, dt, remaining, time, resting):
+    def _stage(self, state, dt, remaining, time):
         """One stage from ``state``; returns the step, the outflow rate (m^3/s)
         and the number of wet cells it would drive below zero thickness.
 
-        ``dt`` is None for the first stage of a step, which chooses the step;
-        ``resting`` is the number of cells at rest in ``state``, or None if
-        not known (after a restore or a change of geometry), which costs a pass of
-        :func:`._kernels.mark_static`.
+        ``dt`` is None for the first stage of a step, which chooses the step.
         """
-        thickness, qx, qy = state
         self._coefficients(state)
-        self._sweep(state, lock=False)
+        self._mark_static(state)
+        self._sweep(state)
         if dt is None:
             dt = self._cfl_step(remaining, time)
         overshot = self._predict(state, dt)
-        if resting is None or resting:
-            self._static_count = kernels.mark_static(
-                self.segments, thickness, qx, qy, self._factor, self._kind,
-                self.film_thickness, self._static,
-            )  # fmt: skip
-        elif self._static_count:
-            # No cell at rest, so none static: what mark_static would write.
-            fill_segments(self._static, 0, self.segments)
-            self._static_count = 0
-        if self._static_count:
-            self._sweep(state, lock=True)
-            overshot = self._predict(state, dt)
-        # The lock never closes a face to an open node: the outflow is the
-        # same with or without it.
         return dt, float(self._band_outflow.sum()), overshot
 
     def _instability(self, time, fastest, positivity=False):

@@ -46,8 +46,9 @@ def test_centre_of_mass_acceleration(rheology):
 
 
 def run_steps(flow, steps):
-    """Advance until at least ``steps`` internal steps were taken."""
-    while flow.substeps < steps:
+    """Advance until at least ``steps`` internal steps were taken, or the
+    state is at rest (a fixed point of the step, which is not stepped on)."""
+    while flow.substeps < steps and not flow.at_rest:
         flow.run_one_step(20 * flow.calc_time_step())
 
 
@@ -80,6 +81,7 @@ def test_static_heap_stays_exactly_at_rest(rheology, surface_slope, reference_sl
     grid, flow = flat_heap(rheology, surface_slope, reference_slope)
     initial = grid.at_node["granular_flow__depth"].copy()
     run_steps(flow, 1000)
+    assert flow.at_rest and flow.substeps == 1  # at rest after the first step
     # bitwise in the solver's state; the field h = c H may differ in the last bit
     np.testing.assert_allclose(grid.at_node["granular_flow__depth"], initial, rtol=1e-15, atol=0)
     assert np.abs(grid.at_node["granular_flow__x_velocity"]).max() == 0.0
@@ -87,8 +89,11 @@ def test_static_heap_stays_exactly_at_rest(rheology, surface_slope, reference_sl
 
 
 def test_steep_heap_slumps():
-    """Savage-Hutter K_rest = 1.98: 0.3 K_rest > tan 25, so this heap moves."""
-    grid, flow = flat_heap("savage_hutter", 0.3, None)
+    """A heap steeper than the internal friction angle of 35 degrees cannot rest:
+    no lateral stress between Savage-Hutter's limits holds it, as 0.8 K_act =
+    0.56 > tan 25 (K_act = 0.705 for phi = 35, delta = 25). A heap of 0.3
+    would rest: 0.3 K_act < tan 25."""
+    grid, flow = flat_heap("savage_hutter", 0.8, None)
     initial = grid.at_node["granular_flow__depth"].copy()
     flow.run_one_step(0.2)
     assert np.abs(grid.at_node["granular_flow__depth"] - initial).max() > 1e-3
@@ -115,6 +120,7 @@ def test_layer_below_friction_angle_stays_at_rest(reference):
     grid, flow = inclined_layer(20.0, reference)
     initial = grid.at_node["granular_flow__depth"].copy()
     run_steps(flow, 400)
+    assert flow.at_rest
     np.testing.assert_allclose(grid.at_node["granular_flow__depth"], initial, rtol=1e-15, atol=0)
     assert np.abs(grid.at_node["granular_flow__x_velocity"]).max() == 0.0
 
