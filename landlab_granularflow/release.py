@@ -43,11 +43,9 @@ A 2 m vertical slab on a plane inclined at 45 degrees is
 1.414214
 """
 
-import json
 import os
 import warnings
 from collections.abc import Mapping
-from pathlib import Path
 
 import numpy as np
 from landlab import NodeStatus
@@ -57,6 +55,8 @@ from . import terrain as _terrain
 from .io.dem import Raster
 from .io.dem import read_raster
 from .io.georeference import georeference_of
+from .io.vector import geometries_of
+from .io.vector import read_vector_file
 from .rheology._validate import angle_in_degrees
 
 #: The values ``thickness_is`` accepts.
@@ -491,7 +491,7 @@ def _at_nodes(grid, value, what):
 def _polygons(polygon, holes):
     """The polygons of ``polygon`` as lists of rings, outer ring first (arrays (n, 2))."""
     if isinstance(polygon, (str, os.PathLike)):
-        polygon = _read_polygon_file(Path(polygon))
+        polygon = read_vector_file(polygon)
     if hasattr(polygon, "__geo_interface__"):
         polygon = polygon.__geo_interface__
     if isinstance(polygon, Mapping):
@@ -501,42 +501,21 @@ def _polygons(polygon, holes):
     return [[_ring(polygon), *(_ring(ring) for ring in holes)]]
 
 
-def _read_polygon_file(path):
-    if not path.is_file():
-        raise ValueError(f"polygon file not found: {str(path)!r}")
-    suffix = path.suffix.lower()
-    if suffix in (".geojson", ".json"):
-        return json.loads(path.read_text())
-    if suffix == ".shp":
-        import shapefile
-
-        with shapefile.Reader(str(path)) as shapes:
-            geometries = [shape.__geo_interface__ for shape in shapes.shapes()]
-        return {
-            "type": "FeatureCollection",
-            "features": [{"type": "Feature", "geometry": g} for g in geometries],
-        }
-    raise ValueError(
-        f"cannot read polygons from {str(path)!r}: use a GeoJSON (.geojson, .json) "
-        "or a shapefile (.shp)"
-    )
-
-
-def _geojson_polygons(geometry):
+def _geojson_polygons(geojson):
     """Lists of rings (coordinate lists) of every polygon in a GeoJSON object."""
-    kind = geometry.get("type")
-    if kind == "FeatureCollection":
-        return [rings for feature in geometry["features"] for rings in _geojson_polygons(feature)]
-    if kind == "Feature":
-        return _geojson_polygons(geometry["geometry"])
-    if kind == "Polygon":
-        return [geometry["coordinates"]]
-    if kind == "MultiPolygon":
-        return list(geometry["coordinates"])
-    raise ValueError(
-        f"a release area must be a GeoJSON Polygon or MultiPolygon (or a Feature or "
-        f"FeatureCollection of them), not {kind!r}"
-    )
+    polygons = []
+    for geometry in geometries_of(geojson):
+        kind = geometry.get("type")
+        if kind == "Polygon":
+            polygons.append(geometry["coordinates"])
+        elif kind == "MultiPolygon":
+            polygons.extend(geometry["coordinates"])
+        else:
+            raise ValueError(
+                f"a release area must be a GeoJSON Polygon or MultiPolygon (or a Feature or "
+                f"FeatureCollection of them), not {kind!r}"
+            )
+    return polygons
 
 
 def _ring(vertices):

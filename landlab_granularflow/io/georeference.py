@@ -91,6 +91,38 @@ def names_geographic_crs(crs):
     return text.startswith(_GEOGRAPHIC_WKT) or text == "EPSG:4326"
 
 
+def same_crs(first, second):
+    """True if two CRS strings describe the same coordinate reference system.
+
+    With ``pyproj`` installed the definitions are compared (so that
+    ``"EPSG:2056"`` equals the WKT of a shapefile's ``.prj`` in LV95);
+    without it, the strings are compared, ignoring case and surrounding
+    blanks.
+
+    Parameters
+    ----------
+    first, second : str
+        ``"EPSG:<code>"``, WKT or anything ``pyproj.CRS.from_user_input`` reads.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> same_crs("EPSG:2056", "epsg:2056"), same_crs("EPSG:2056", "EPSG:21781")
+    (True, False)
+    """
+    try:
+        import pyproj
+    except ImportError:
+        return first.strip().upper() == second.strip().upper()
+    try:
+        return pyproj.CRS.from_user_input(first) == pyproj.CRS.from_user_input(second)
+    except pyproj.exceptions.CRSError:
+        return first.strip().upper() == second.strip().upper()
+
+
 def set_crs(grid, crs):
     """Store (or, with None, remove) the coordinate reference system of a grid.
 

@@ -1,0 +1,145 @@
+"""Read vector geometries (release areas, observed footprints, paths) from GeoJSON and shapefiles.
+
+:func:`read_vector_file` turns a GeoJSON file or a shapefile into one
+GeoJSON ``FeatureCollection``; :func:`geometries_of` lists the geometries of
+any GeoJSON object, and :func:`crs_of` tells the coordinate reference system
+(CRS) a file names, if any. Nothing is reprojected: the coordinates are
+used as the grid's, and a CRS that differs from the grid's is an error for
+the callers that check it.
+"""
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+
+#: File suffixes :func:`read_vector_file` reads.
+VECTOR_SUFFIXES = (".geojson", ".json", ".shp")
+#: Prefix of the OGC URN of an EPSG code, as GeoJSON 2008 writes it.
+_EPSG_URN = "URN:OGC:DEF:CRS:EPSG:"
+
+
+def read_vector_file(path):
+    """Every shape of a GeoJSON file or a shapefile, as a GeoJSON ``FeatureCollection``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A GeoJSON file (``.geojson``, ``.json``) or a shapefile (``.shp``,
+        read with ``pyshp``).
+
+    Returns
+    -------
+    dict
+        A GeoJSON object: the file's own for a GeoJSON file; for a
+        shapefile a ``FeatureCollection`` of its shapes, with the WKT of its
+        ``.prj`` file (where there is one) as a named ``"crs"`` member.
+
+    Raises
+    ------
+    ValueError
+        If the file is missing or of another format.
+
+    Examples
+    --------
+    >>> import json, tempfile
+    >>> from pathlib import Path
+    >>> line = {"type": "LineString", "coordinates": [[0.0, 0.0], [3.0, 4.0]]}
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = Path(folder) / "path.geojson"
+    ...     _ = path.write_text(json.dumps(line))
+    ...     read_vector_file(path)["coordinates"]
+    [[0.0, 0.0], [3.0, 4.0]]
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"vector file not found: {str(path)!r}")
+    suffix = path.suffix.lower()
+    if suffix in (".geojson", ".json"):
+        try:
+            return json.loads(path.read_text())
+        except json.JSONDecodeError as error:
+            raise ValueError(f"{str(path)!r} is not a GeoJSON file: {error}") from error
+    if suffix == ".shp":
+        import shapefile
+
+        with shapefile.Reader(str(path)) as shapes:
+            geometries = [shape.__geo_interface__ for shape in shapes.shapes()]
+        collection = {
+            "type": "FeatureCollection",
+            "features": [{"type": "Feature", "geometry": g} for g in geometries],
+        }
+        projection = path.with_suffix(".prj")
+        if projection.is_file() and projection.read_text().strip():
+            name = projection.read_text().strip()
+            collection["crs"] = {"type": "name", "properties": {"name": name}}
+        return collection
+    raise ValueError(
+        f"cannot read geometries from {str(path)!r}: use a GeoJSON (.geojson, .json) "
+        "or a shapefile (.shp)"
+    )
+
+
+def geometries_of(geojson):
+    """The geometries of a GeoJSON object, ``Feature`` and ``FeatureCollection`` unpacked.
+
+    Parameters
+    ----------
+    geojson : mapping
+        A GeoJSON geometry, ``Feature`` or ``FeatureCollection``.
+
+    Returns
+    -------
+    list of mapping
+        Geometries with ``"type"`` and ``"coordinates"``, in file order.
+
+    Examples
+    --------
+    >>> point = {"type": "Point", "coordinates": [1.0, 2.0]}
+    >>> collection = {"type": "FeatureCollection", "features": [
+    ...     {"type": "Feature", "geometry": point, "properties": {}}]}
+    >>> geometries_of(collection) == [point]
+    True
+    """
+    if not isinstance(geojson, Mapping):
+        raise ValueError(f"a GeoJSON object must be a mapping (got {type(geojson).__name__})")
+    kind = geojson.get("type")
+    if kind == "FeatureCollection":
+        return [geometry for feature in geojson["features"] for geometry in geometries_of(feature)]
+    if kind == "Feature":
+        return geometries_of(geojson["geometry"])
+    return [geojson]
+
+
+def crs_of(geojson):
+    """The CRS a GeoJSON object names in its ``"crs"`` member, or None.
+
+    RFC 7946 GeoJSON is always in longitude and latitude and has no
+    ``"crs"`` member; files exported from a GIS in a projected CRS often
+    keep the member of the 2008 specification, and :func:`read_vector_file`
+    puts a shapefile's ``.prj`` there.
+
+    Returns
+    -------
+    str or None
+        ``"EPSG:<code>"`` for an EPSG URN or code, else the name as given
+        (a WKT for a shapefile).
+
+    Examples
+    --------
+    >>> crs_of({"type": "FeatureCollection", "features": [],
+    ...         "crs": {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::2056"}}})
+    'EPSG:2056'
+    >>> crs_of({"type": "Point", "coordinates": [0.0, 0.0]}) is None
+    True
+    """
+    member = geojson.get("crs") if isinstance(geojson, Mapping) else None
+    if not isinstance(member, Mapping):
+        return None
+    properties = member.get("properties") or {}
+    if member.get("type") == "EPSG" and "code" in properties:
+        return f"EPSG:{properties['code']}"
+    name = str(properties.get("name", "")).strip()
+    if name.upper().startswith(_EPSG_URN):
+        # "urn:ogc:def:crs:EPSG::2056" or "urn:ogc:def:crs:EPSG:9.9:2056": the code comes last.
+        return f"EPSG:{name.rsplit(':', 1)[-1]}"
+    return name or None
