@@ -328,19 +328,20 @@ def _read_esri_ascii(path):
     return Raster(values, tuple(args.xy_of_lower_left), tuple(args.xy_spacing), crs)
 
 
-def _import_rasterio():
+def import_rasterio():
+    """The ``rasterio`` module, or an ImportError that says how to install it."""
     try:
         import rasterio
     except ImportError as error:
         raise ImportError(
-            "reading GeoTIFF files needs rasterio; install it with "
+            "reading or writing GeoTIFF files needs rasterio; install it with "
             'pip install "landlab-granularflow[geotiff]"'
         ) from error
     return rasterio
 
 
 def _read_geotiff(path, band):
-    rasterio = _import_rasterio()
+    rasterio = import_rasterio()
     with rasterio.open(path) as source:
         if not 1 <= band <= source.count:
             raise ValueError(f"band must be in 1..{source.count} for {str(path)!r} (got {band!r})")
