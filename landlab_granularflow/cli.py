@@ -6,9 +6,13 @@ Both show a progress bar on standard error, print a summary and write a
 NetCDF file and PNG maps into ``--output``. The NetCDF file is written frame
 by frame, with a checkpoint next to it: ``granularflow run CONFIG.toml
 --resume`` continues a run that was killed, and ends with the file an
-uninterrupted run writes. Bad input ends the command with exit status 2 and
-one line saying what is wrong; a numerical breakdown with exit status 1 and
-the solver's diagnostic (when, where, what), the frames before it on disk.
+uninterrupted run writes. ``granularflow export RUN.nc`` writes the hazard
+maps and the final deposit of a run as GeoTIFF (or ESRI ASCII) rasters for a
+GIS, ``granularflow report RUN.nc`` a one-page figure (with ``--path``, the
+profile along a path and the runout point). Bad input ends the command with
+exit status 2 and one line saying what is wrong; a numerical breakdown with
+exit status 1 and the solver's diagnostic (when, where, what), the frames
+before it on disk.
 """
 
 import argparse
@@ -84,7 +88,77 @@ def _parser():
         command.add_argument("--quiet", action="store_true", help="no progress bar")
     ensemble = commands.add_parser("ensemble", help="run an ensemble of a configuration on Dask")
     add_ensemble_arguments(ensemble)
+    export = commands.add_parser(
+        "export", help="write the hazard maps and the deposit of a run as rasters for a GIS"
+    )
+    export.add_argument("run", type=Path, help="the run's NetCDF file")
+    export.add_argument(
+        "--format", choices=("geotiff", "asc"), default="geotiff", help="raster format"
+    )
+    export.add_argument(
+        "--output", type=Path, default=None, help="output folder (default: next to RUN)"
+    )
+    report = commands.add_parser("report", help="draw a one-page report of a run (PNG or PDF)")
+    report.add_argument("run", type=Path, help="the run's NetCDF file")
+    report.add_argument("--path", type=Path, help="a path down the slope (GeoJSON or shapefile)")
+    report.add_argument(
+        "--output",
+        type=Path,
+        default=None,
+        help="the figure, .png or .pdf (default: RUN-report.png)",
+    )
+    report.add_argument(
+        "--variable", default="max_pressure", help="map of the runout (default: max_pressure)"
+    )
+    report.add_argument(
+        "--threshold",
+        type=float,
+        help="runout threshold in the map's units (default: 1000 Pa, 0.1 m, 1 m/s)",
+    )
+    report.add_argument("--width", type=float, help="width of the path's domain, m (default: all)")
     return parser
+
+
+def _export(args):
+    from .io.export import export_maps
+
+    folder = args.run.parent if args.output is None else args.output
+    return export_maps(args.run, folder, fmt=args.format)
+
+
+def _report(args):
+    from .analysis import NoRunoutError
+    from .analysis import read_path
+    from .analysis import runout
+    from .analysis import summary_lines
+    from .analysis import write_report
+    from .io.runfile import open_run
+
+    ds = open_run(args.run)
+    output = args.output or args.run.with_name(f"{args.run.stem}-report.png")
+    path = None if args.path is None else read_path(args.path)
+    options = {"variable": args.variable, "threshold": args.threshold, "width": args.width}
+    written = write_report(ds, output, path, **options)
+    lines = summary_lines(ds)
+    if path is not None:
+        try:
+            lines = summary_lines(ds, runout(ds, path, **options))
+        except NoRunoutError as error:
+            lines.append(f"no runout: {error}")
+    return [*lines, written]
+
+
+def _post_process(args):
+    """``export`` or ``report``: print what it made, one line each; returns the exit status."""
+    command = _export if args.command == "export" else _report
+    try:
+        lines = command(args)
+    except (ValueError, OSError, ImportError) as error:
+        print(f"granularflow: error: {error}", file=sys.stderr)
+        return BAD_INPUT
+    for line in lines:
+        print(f"wrote {line}" if isinstance(line, Path) else line)
+    return 0
 
 
 def main(argv=None):
@@ -93,6 +167,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.command == "ensemble":
         return ensemble_cli(args)
+    if args.command in ("export", "report"):
+        return _post_process(args)
     config_path = DEMO_CONFIG if args.command == "demo" else args.config
     output = args.output
     if output is None:
