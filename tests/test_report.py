@@ -45,7 +45,7 @@ def test_summary_numbers(run):
         "42 s simulated",
         "released 30 m3, on the grid 28.5 m3, out of the grid 1.5 m3",
         "area reached 360 m2 (max_depth > 0.01 m)",
-        "peak depth 1.5 m, peak speed 1.41 m/s, peak pressure 4 kPa",
+        "peak depth 1.5 m, peak speed 1.414 m/s, peak pressure 4 kPa",
     ]
     with_runout = summary_lines(run, runout(run, PATH))
     assert with_runout[-2:] == [

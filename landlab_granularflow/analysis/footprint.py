@@ -36,7 +36,7 @@ from .profile import path_coordinates
 CATEGORIES = {0: "neither", 1: "true_positive", 2: "false_positive", 3: "false_negative"}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FootprintComparison:
     """Areas of agreement of two footprints, and their runouts along a path.
 

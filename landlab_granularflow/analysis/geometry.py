@@ -32,7 +32,7 @@ from ..io.vector import geometries_of
 from ..io.vector import read_vector_file
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Polyline:
     """A path: vertices in order from its start, in the coordinates of a grid.
 

@@ -162,7 +162,8 @@ def path_profile(run, path, *, width=None, spacing=None):
     The domain of the path (see the module docstring) is cut into
     cross-sections, one per point ``s_k = k * spacing`` (``k = 0, 1, ...``
     up to the end of the path): a node belongs to the point nearest its
-    ``s``. Each map is reduced over the nodes of each cross-section.
+    ``s`` (the farther one when it lies halfway). Each map is reduced over
+    the nodes of each cross-section.
 
     Parameters
     ----------
@@ -197,14 +198,31 @@ def path_profile(run, path, *, width=None, spacing=None):
 
     Examples
     --------
-    See :func:`runout`; the tests build runs by hand.
+    A run on a plane falling to +x, 2 m cells, and a path along its lower row:
+
+    >>> x = np.arange(0.0, 12.0, 2.0)
+    >>> ds = xr.Dataset({name: (("y", "x"), np.zeros((2, 6))) for name in RUN_MAPS},
+    ...                 coords={"x": x, "y": [0.0, 2.0]})
+    >>> ds["elevation"] = (("y", "x"), np.tile(10.0 - x, (2, 1)))
+    >>> ds["max_depth"][1, :3] = [0.5, 1.0, 0.25]
+    >>> ds.attrs.update(grid_dx=2.0, grid_dy=2.0, grid_x_of_lower_left=0.0,
+    ...                 grid_y_of_lower_left=0.0)
+    >>> profile = path_profile(ds, [(0.0, 0.0), (10.0, 0.0)])
+    >>> profile["s"].values.tolist(), profile["max_depth"].values.tolist()
+    ([0.0, 2.0, 4.0, 6.0, 8.0, 10.0], [0.5, 1.0, 0.25, 0.0, 0.0, 0.0])
+    >>> profile["elevation"].values.tolist(), profile["nodes"].values.tolist()
+    ([10.0, 8.0, 6.0, 4.0, 2.0, 0.0], [2, 2, 2, 2, 2, 2])
+    >>> path_profile(ds, [(0.0, 0.0), (10.0, 0.0)], width=2.0)["max_depth"].values.tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     """
     ds, line, coordinates = _located(run, path)
     s = coordinates["s"].values
     step = _spacing(ds, spacing)
     n_points = int(np.floor(line.length / step * (1.0 + 1e-12))) + 1
     inside = in_domain(coordinates, width)
-    section = np.minimum(np.rint(s[inside] / step).astype(int), n_points - 1)
+    # Halfway nodes go up: rounding half to even would leave every other section empty
+    # where the nodes lie halfway between the points (a path starting half a cell off them).
+    section = np.minimum(np.floor(s[inside] / step + 0.5).astype(int), n_points - 1)
     along = step * np.arange(n_points)
     px, py = line.point_at(along)
     variables = {}

@@ -81,9 +81,9 @@ def summary_lines(run, runout_point=None):
         f"{float(attrs.get('final_volume', np.nan)):.6g} m3, out of the grid "
         f"{float(attrs.get('outflow_volume', np.nan)):.6g} m3",
         f"area reached {reached:.6g} m2 (max_depth > {arrival:g} m)",
-        f"peak depth {float(ds['max_depth'].max()):.3g} m, peak speed "
-        f"{float(ds['max_speed'].max()):.3g} m/s, peak pressure "
-        f"{float(ds['max_pressure'].max()) / 1000.0:.3g} kPa",
+        f"peak depth {float(ds['max_depth'].max()):.4g} m, peak speed "
+        f"{float(ds['max_speed'].max()):.4g} m/s, peak pressure "
+        f"{float(ds['max_pressure'].max()) / 1000.0:.4g} kPa",
     ]
     if runout_point is not None:
         r = runout_point
@@ -121,7 +121,7 @@ def report_figure(run, path=None, *, variable="max_pressure", threshold=None, wi
 
     Examples
     --------
-    See ``tests/test_report.py``.
+    See :func:`write_report`.
     """
     ds = open_run(run)
     # A4: landscape for the maps alone, portrait with the profile below them.
@@ -186,6 +186,20 @@ def write_report(run, output, path=None, *, variable="max_pressure", threshold=N
     -------
     pathlib.Path
         ``output``.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from landlab import RasterModelGrid
+    >>> from landlab_granularflow import Recorder, ShallowGranularFlow
+    >>> grid = RasterModelGrid((4, 6), xy_spacing=5.0)
+    >>> _ = grid.add_field("topographic__elevation", -0.5 * grid.x_of_node, at="node")
+    >>> _ = grid.add_ones("granular_flow__depth", at="node")
+    >>> ds = Recorder(ShallowGranularFlow(grid)).to_dataset()
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     written = write_report(ds, os.path.join(folder, "run.pdf"))
+    ...     written.name, written.read_bytes()[:5]
+    ('run.pdf', b'%PDF-')
     """
     output = Path(output)
     if output.suffix.lower() not in REPORT_SUFFIXES:

@@ -6,13 +6,17 @@ reads any single-band raster (a thickness map, say) in Landlab's node order;
 :func:`georeference_of` tells where a grid lies (CRS, origin, spacing), the
 CRS being kept in ``grid.at_grid["georeference__crs"]`` (:data:`CRS_FIELD`).
 :class:`Recorder` writes a run to NetCDF, :func:`read_run` and
-:func:`dataset_to_grid` read it back.
+:func:`dataset_to_grid` read it back; :func:`open_run` takes a run as a file
+or a Dataset and checks that it is one, and :func:`export_maps` writes its
+maps as GeoTIFF or ESRI ASCII rasters. :func:`read_vector_file` reads the
+polygons and lines of GeoJSON files and shapefiles.
 """
 
 from .dem import Raster
 from .dem import grid_from_raster
 from .dem import read_dem
 from .dem import read_raster
+from .export import export_maps
 from .georeference import CRS_FIELD
 from .georeference import Georeference
 from .georeference import georeference_of
@@ -22,6 +26,8 @@ from .netcdf import dataset_to_grid
 from .netcdf import read_run
 from .netcdf import run_parameters
 from .netcdf import write_run
+from .runfile import open_run
+from .vector import read_vector_file
 
 __all__ = [
     "CRS_FIELD",
@@ -29,11 +35,14 @@ __all__ = [
     "Raster",
     "Recorder",
     "dataset_to_grid",
+    "export_maps",
     "georeference_of",
     "grid_from_raster",
+    "open_run",
     "read_dem",
     "read_raster",
     "read_run",
+    "read_vector_file",
     "run_parameters",
     "set_crs",
     "write_run",
