@@ -218,6 +218,7 @@ def path_profile(run, path, *, width=None, spacing=None):
     ds, line, coordinates = _located(run, path)
     s = coordinates["s"].values
     step = _spacing(ds, spacing)
+    # A length that is a multiple of the step keeps its end point despite rounding.
     n_points = int(np.floor(line.length / step * (1.0 + 1e-12))) + 1
     inside = in_domain(coordinates, width)
     # Halfway nodes go up: rounding half to even would leave every other section empty
