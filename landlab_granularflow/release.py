@@ -23,6 +23,11 @@ vertical thickness times the horizontal cell area), which is what
 reference-plane mode the component's volume is :math:`\sum h\,\Delta x \Delta y`
 with distances along the plane, and so is the one returned here.
 
+A polygon release takes one thickness for the whole area, or each polygon's
+own from one of its attributes (``thickness_attribute``, as published
+release shapefiles carry it); a polygon whose file names a CRS other than
+the DEM's is refused.
+
 Three keywords are shared by all functions and described once, in
 :func:`place_release`: ``thickness_is``, ``add`` (add to the depth already on
 the grid instead of replacing it) and ``reference_slope``.
@@ -55,6 +60,9 @@ from . import terrain as _terrain
 from .io.dem import Raster
 from .io.dem import read_raster
 from .io.georeference import georeference_of
+from .io.georeference import same_crs
+from .io.vector import crs_of
+from .io.vector import features_of
 from .io.vector import geometries_of
 from .io.vector import read_vector_file
 from .rheology._validate import angle_in_degrees
@@ -229,7 +237,7 @@ def release_from_raster(
     fmt=None,
     variable=None,
     band=1,
-    nodata=None,
+    nodata_value=None,
 ):
     """Release the thickness of a raster file, a ``Raster`` or an array.
 
@@ -243,7 +251,7 @@ def release_from_raster(
         array in Landlab order (shape ``grid.shape`` with row 0 south, or
         ``(n_nodes,)``). A file or ``Raster`` must have the grid's shape,
         spacing and lower-left node. NoData and NaN cells release nothing.
-    fmt, variable, band, nodata
+    fmt, variable, band, nodata_value
         As for :func:`~landlab_granularflow.io.read_raster` (files only).
     thickness_is, add, reference_slope
         See :func:`place_release` (``thickness_is`` defaults to ``"bed_normal"``).
@@ -275,7 +283,9 @@ def release_from_raster(
     """
     if isinstance(raster, (str, os.PathLike)):
         where = f"thickness raster {str(raster)!r}"
-        raster = read_raster(raster, fmt=fmt, variable=variable, band=band, nodata=nodata)
+        raster = read_raster(
+            raster, fmt=fmt, variable=variable, band=band, nodata_value=nodata_value
+        )
     else:
         where = "thickness raster"
     if isinstance(raster, Raster):
@@ -349,8 +359,9 @@ def nodes_in_polygon(grid, polygon, *, holes=()):
 def release_from_polygon(
     grid,
     polygon,
-    thickness,
+    thickness=None,
     *,
+    thickness_attribute=None,
     holes=(),
     thickness_is="bed_normal",
     add=False,
@@ -364,7 +375,16 @@ def release_from_polygon(
         Grid with ``topographic__elevation`` (m).
     polygon, holes
         The area, as for :func:`nodes_in_polygon`, in the grid's coordinates.
-    thickness, thickness_is, add, reference_slope
+        Where both the polygon (a file's ``.prj``, a GeoJSON ``"crs"``
+        member) and the grid name a CRS, they must be the same.
+    thickness : float, str or array_like of float, optional
+        Thickness, m, as for :func:`release_from_mask`.
+    thickness_attribute : str, optional
+        Instead of ``thickness``: the attribute of each polygon (the
+        ``properties`` of a GeoJSON feature, a field of a shapefile) that
+        holds its thickness, m (a number >= 0). The polygons must not
+        overlap.
+    thickness_is, add, reference_slope
         As for :func:`release_from_mask`.
 
     Returns
@@ -375,7 +395,10 @@ def release_from_polygon(
     Raises
     ------
     ValueError
-        If the polygon contains no core node (often a polygon in another CRS).
+        If the polygon contains no core node (often a polygon in another
+        CRS), the polygon's and the grid's CRS differ, not exactly one of
+        ``thickness`` and ``thickness_attribute`` is given, or a polygon's
+        attribute is missing or not a thickness.
 
     Examples
     --------
@@ -385,8 +408,28 @@ def release_from_polygon(
     >>> triangle = {"type": "Polygon", "coordinates": [[(1, 1), (10, 1), (1, 10), (1, 1)]]}
     >>> release_from_polygon(grid, triangle, 1.0)  # 10 core nodes of 4 m2
     40.0
+
+    Two polygons that carry their own thickness, 1 m and 3 m:
+
+    >>> def scar(x0, h):
+    ...     ring = [(x0, 1), (x0 + 2, 1), (x0 + 2, 3), (x0, 3), (x0, 1)]
+    ...     return {"type": "Feature", "properties": {"h": h},
+    ...             "geometry": {"type": "Polygon", "coordinates": [ring]}}
+    >>> scars = {"type": "FeatureCollection", "features": [scar(1, 1.0), scar(5, 3.0)]}
+    >>> release_from_polygon(grid, scars, thickness_attribute="h")  # one node each
+    16.0
     """
-    inside = nodes_in_polygon(grid, polygon, holes=holes)
+    where, source = _polygon_source(polygon)
+    _check_crs(grid, source, where)
+    if (thickness is None) == (thickness_attribute is None):
+        raise ValueError(
+            "release_from_polygon needs either a thickness or a thickness_attribute "
+            f"(got thickness={thickness!r}, thickness_attribute={thickness_attribute!r})"
+        )
+    if thickness_attribute is None:
+        inside = nodes_in_polygon(grid, source, holes=holes)
+    else:
+        inside, thickness = _thickness_of_features(grid, source, thickness_attribute, where)
     if not np.any(inside & (grid.status_at_node == NodeStatus.CORE)):
         extent = (
             float(grid.x_of_node.min()),
@@ -395,11 +438,64 @@ def release_from_polygon(
             float(grid.y_of_node.max()),
         )
         raise ValueError(
-            f"the release polygon contains no core node of the grid (grid nodes span "
+            f"{where} contains no core node of the grid (grid nodes span "
             f"x, y = {extent[0]:g}..{extent[2]:g}, {extent[1]:g}..{extent[3]:g}); "
             "is the polygon in the DEM's coordinate reference system?"
         )
     return _release_where(grid, inside, thickness, thickness_is, add, reference_slope)
+
+
+def _polygon_source(polygon):
+    """A name for messages, and the polygon with a file read and a shape unwrapped."""
+    if isinstance(polygon, (str, os.PathLike)):
+        return f"the release polygon {str(polygon)!r}", read_vector_file(polygon)
+    return "the release polygon", getattr(polygon, "__geo_interface__", polygon)
+
+
+def _check_crs(grid, polygon, where):
+    """Raise a ValueError if the polygon and the grid name different CRSs."""
+    polygon_crs = crs_of(polygon)
+    grid_crs = georeference_of(grid).crs
+    if polygon_crs and grid_crs and not same_crs(polygon_crs, grid_crs):
+        raise ValueError(
+            f"{where} is in the CRS {polygon_crs!r}, the DEM in {grid_crs!r}; "
+            "reproject the polygon to the DEM's CRS"
+        )
+
+
+def _thickness_of_features(grid, polygon, attribute, where):
+    """Nodes inside the polygons and the thickness (m) each polygon's ``attribute`` gives."""
+    if not isinstance(polygon, Mapping):
+        raise ValueError(
+            f"thickness_attribute={attribute!r} needs polygons with attributes (GeoJSON "
+            "features or a shapefile), not a list of vertices"
+        )
+    inside = np.zeros(grid.number_of_nodes, dtype=bool)
+    thickness = np.zeros(grid.number_of_nodes)
+    for index, (geometry, properties) in enumerate(features_of(polygon)):
+        properties = properties or {}
+        value = properties.get(attribute)
+        if attribute not in properties:
+            raise ValueError(
+                f"{where}: polygon {index} has no attribute {attribute!r} "
+                f"(its attributes: {sorted(properties)})"
+            )
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not (number and np.isfinite(value) and value >= 0.0):
+            raise ValueError(
+                f"{where}: polygon {index} has {attribute} = {value!r}; it must be a "
+                "thickness in m, a finite number >= 0"
+            )
+        area = nodes_in_polygon(grid, geometry)
+        shared = np.count_nonzero(area & inside)
+        if shared:
+            raise ValueError(
+                f"{where}: polygon {index} overlaps an earlier polygon at {shared} node(s); "
+                f"polygons with their own {attribute} must not overlap"
+            )
+        inside |= area
+        thickness[area] = value
+    return inside, thickness
 
 
 def release_from_landslide_probability(

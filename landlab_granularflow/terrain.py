@@ -19,8 +19,10 @@ mode:
   has a driving part ``g sin(theta)`` along +x and a normal part
   ``g cos(theta)``.
 
-Walls (closed nodes) never enter a difference, so NoData elevations are
-harmless.
+Walls (closed nodes) never enter a difference, so their elevations are
+harmless; open boundary nodes do, which is why
+:func:`~landlab_granularflow.io.read_dem` gives open NoData cells
+elevations that continue the terrain.
 """
 
 from dataclasses import dataclass
@@ -136,9 +138,7 @@ def _second_derivatives(padded, dx, dy):
     c = padded[1:-1, 1:-1]
     b_xx = (padded[1:-1, 2:] - 2.0 * c + padded[1:-1, :-2]) / dx**2
     b_yy = (padded[2:, 1:-1] - 2.0 * c + padded[:-2, 1:-1]) / dy**2
-    b_xy = (padded[2:, 2:] - padded[:-2, 2:] - padded[2:, :-2] + padded[:-2, :-2]) / (
-        4.0 * dx * dy
-    )
+    b_xy = (padded[2:, 2:] - padded[:-2, 2:] - padded[2:, :-2] + padded[:-2, :-2]) / (4.0 * dx * dy)
     return [np.nan_to_num(d, nan=0.0) for d in (b_xx, b_xy, b_yy)]
 
 
@@ -240,9 +240,7 @@ def _face_geometry(elevation, usable, tangential_slope, axis, spacing):
     s_t = np.zeros_like(elevation)
     s_n[:, :-1] = np.where(low & high, np.diff(elevation, axis=1) / spacing, 0.0)
     t_low, t_high = tangential_slope[:, :-1], tangential_slope[:, 1:]
-    s_t[:, :-1] = np.where(
-        low & high, 0.5 * (t_low + t_high), np.where(low, t_low, t_high)
-    )
+    s_t[:, :-1] = np.where(low & high, 0.5 * (t_low + t_high), np.where(low, t_low, t_high))
     cos2 = 1.0 / (1.0 + s_n**2 + s_t**2)
     return _flat(cos2, 1.0 - cos2 * s_n**2)
 

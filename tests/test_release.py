@@ -13,6 +13,7 @@ from landlab.io import esri_ascii
 from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow.io import Raster
 from landlab_granularflow.io import read_dem
+from landlab_granularflow.io import set_crs
 from landlab_granularflow.release import nodes_in_polygon
 from landlab_granularflow.release import place_release
 from landlab_granularflow.release import release_from_landslide_probability
@@ -319,6 +320,99 @@ def test_polygon_errors(tmp_path):
     (tmp_path / "area.kml").write_text("<kml/>")
     with pytest.raises(ValueError, match="GeoJSON .* or a shapefile"):
         release_from_polygon(grid, tmp_path / "area.kml", 1.0)
+
+
+def scars(*thicknesses, crs=None):
+    """A FeatureCollection of 4 x 4-node squares side by side, each with its ``thickness``."""
+    features = [
+        {
+            "type": "Feature",
+            "properties": {"name": f"scar {k}", "thickness": h},
+            "geometry": {"type": "Polygon", "coordinates": [square(0.5 + 5.0 * k, 0.5, 4.0)]},
+        }
+        for k, h in enumerate(thicknesses)
+    ]
+    collection = {"type": "FeatureCollection", "features": features}
+    if crs is not None:
+        collection["crs"] = {"type": "name", "properties": {"name": crs}}
+    return collection
+
+
+def flat_grid(crs=None):
+    grid = RasterModelGrid((8, 12))
+    grid.add_zeros("topographic__elevation", at="node")
+    set_crs(grid, crs)
+    return grid
+
+
+def test_thickness_from_each_polygons_attribute(tmp_path):
+    grid = flat_grid("EPSG:2056")
+    path = tmp_path / "scars.geojson"
+    path.write_text(json.dumps(scars(1.5, 0.25, crs="urn:ogc:def:crs:EPSG::2056")))
+    volume = release_from_polygon(grid, path, thickness_attribute="thickness")
+    assert volume == pytest.approx(16 * 1.5 + 16 * 0.25, rel=1e-14)  # 1 m2 cells
+    depth = grid.at_node["granular_flow__depth"].reshape(grid.shape)
+    assert depth[1:5, 1:5].tolist() == [[1.5] * 4] * 4
+    assert depth[1:5, 6:10].tolist() == [[0.25] * 4] * 4
+    assert np.count_nonzero(depth) == 32
+
+
+def test_thickness_attribute_of_a_shapefile(tmp_path):
+    grid = flat_grid()
+    files = {part: open(tmp_path / f"scars.{part}", "wb") for part in ("shp", "shx", "dbf")}
+    with shapefile.Writer(**files, shapeType=shapefile.POLYGON) as shp:
+        shp.field("thick_m", "N", decimal=2)
+        for feature in scars(2.0, 0.5)["features"]:
+            shp.poly([feature["geometry"]["coordinates"][0][::-1]])  # outer rings clockwise
+            shp.record(feature["properties"]["thickness"])
+    for stream in files.values():
+        stream.close()
+    volume = release_from_polygon(grid, tmp_path / "scars.shp", thickness_attribute="thick_m")
+    assert volume == pytest.approx(16 * 2.0 + 16 * 0.5, rel=1e-14)
+
+
+@pytest.mark.parametrize(
+    "collection, message",
+    [
+        (scars(1.0, "2 m"), "polygon 1 has thickness = '2 m'; it must be a thickness in m"),
+        (scars(1.0, -1.0), "polygon 1 has thickness = -1.0; it must be a thickness in m"),
+        (scars(1.0, None), "polygon 1 has thickness = None"),
+        ({**scars(1.0), "features": scars(1.0)["features"] * 2},
+         "polygon 1 overlaps an earlier polygon at 16 node"),
+    ],
+)  # fmt: skip
+def test_bad_thickness_attributes_are_named(collection, message):
+    with pytest.raises(ValueError, match=message):
+        release_from_polygon(flat_grid(), collection, thickness_attribute="thickness")
+
+
+def test_thickness_attribute_errors():
+    grid = flat_grid()
+    with pytest.raises(ValueError, match=r"polygon 0 has no attribute 'h' \(its attributes: "):
+        release_from_polygon(grid, scars(1.0), thickness_attribute="h")
+    with pytest.raises(ValueError, match="needs either a thickness or a thickness_attribute"):
+        release_from_polygon(grid, scars(1.0), 1.0, thickness_attribute="thickness")
+    with pytest.raises(ValueError, match="needs either a thickness or a thickness_attribute"):
+        release_from_polygon(grid, scars(1.0))
+    with pytest.raises(ValueError, match="needs polygons with attributes"):
+        release_from_polygon(grid, square(0.5, 0.5, 4.0), thickness_attribute="thickness")
+
+
+def test_a_polygon_in_another_crs_is_refused(tmp_path):
+    path = tmp_path / "scars.geojson"
+    path.write_text(json.dumps(scars(1.0, crs="urn:ogc:def:crs:EPSG::21781")))
+    grid = flat_grid("EPSG:2056")
+    message = (
+        f"the release polygon '{path}' is in the CRS 'EPSG:21781', the DEM in 'EPSG:2056'; "
+        "reproject the polygon to the DEM's CRS"
+    )
+    with pytest.raises(ValueError) as error:
+        release_from_polygon(grid, path, 1.0)
+    assert str(error.value) == message
+    # The same CRS written differently, or a CRS on one side only, is accepted.
+    assert release_from_polygon(grid, scars(1.0, crs="EPSG:2056"), 1.0) == 16.0
+    assert release_from_polygon(flat_grid(), path, 1.0) == 16.0
+    assert release_from_polygon(grid, scars(1.0), 1.0) == 16.0
 
 
 # -- LandslideProbability ------------------------------------------------------

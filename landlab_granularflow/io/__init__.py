@@ -1,7 +1,8 @@
 """Reading DEMs and rasters onto Landlab grids, and their georeferencing.
 
 :func:`read_dem` turns an ESRI ASCII, GeoTIFF or NetCDF DEM into a
-:class:`~landlab.RasterModelGrid` (NoData cells closed); :func:`read_raster`
+:class:`~landlab.RasterModelGrid` (NoData cells open boundary nodes, or walls with
+``nodata="wall"``); :func:`read_raster`
 reads any single-band raster (a thickness map, say) in Landlab's node order;
 :func:`georeference_of` tells where a grid lies (CRS, origin, spacing), the
 CRS being kept in ``grid.at_grid["georeference__crs"]`` (:data:`CRS_FIELD`).

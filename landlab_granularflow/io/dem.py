@@ -22,10 +22,25 @@ whatever the file's order (the NetCDF order is read from its coordinates).
 south-west pixel, so that a raster and the grid built from it share their
 coordinates (as :func:`landlab.io.esri_ascii.load` does with ``at="node"``).
 
-**No data.** Cells equal to the file's NoData value (or to ``nodata``), and
-NaN cells, become CLOSED nodes of the grid; their elevation is replaced by
-that of the nearest valid cell, so that nothing downstream meets NaN or a
-``-9999`` cliff.
+**No data.** Cells equal to the file's NoData value (or to ``nodata_value``),
+and NaN cells, have no elevation. :func:`read_dem` makes them open boundary
+nodes by default (``nodata="open"``: Landlab's FIXED_VALUE, through which
+material leaves the grid and is counted in ``volume_outflow``, as it does
+through the grid's own perimeter), or walls with ``nodata="wall"`` (CLOSED
+nodes, for NoData that marks an obstacle). The choice applies to every
+NoData cell, at the edge of the DEM and in holes inside it.
+
+Either way the NoData cells receive a finite elevation that continues the
+valid terrain (:func:`continued_elevation`). The solver takes the slope and
+curvature of a valid cell from its neighbours, open nodes included, so a
+NoData cell next to valid ones is set by linear extrapolation: the central
+slope of the last valid cell then equals its one-sided slope inside the DEM
+and its second difference is zero, and a flow leaves as if the DEM went on
+with the same slope (a plane is continued exactly). Cells farther from the
+data enter no difference of a valid cell; they take the value of the
+nearest filled cell, so that no extrapolated relief grows across a large
+NoData area. Walls never enter a difference, and their elevation only
+shows in maps.
 """
 
 import warnings
@@ -53,6 +68,12 @@ FORMAT_OF_SUFFIX = {
 }
 #: Relative tolerance on the regularity of coordinates and on matching grids.
 SPACING_RTOL = 1e-6
+#: What :func:`read_dem` makes of NoData cells: open boundary nodes or walls.
+NODATA_MODES = ("open", "wall")
+_STATUS_OF_NODATA = {"open": NodeStatus.FIXED_VALUE, "wall": NodeStatus.CLOSED}
+#: The eight neighbours ``(row, column)`` of a cell, the four along the axes first.
+_AXIS_STEPS = ((0, 1), (0, -1), (1, 0), (-1, 0))
+_DIAGONAL_STEPS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
 
 
 @dataclass(frozen=True)
@@ -134,7 +155,7 @@ class Raster:
         return np.array(self.values, dtype=float).ravel()
 
 
-def read_raster(path, *, fmt=None, variable=None, band=1, nodata=None):
+def read_raster(path, *, fmt=None, variable=None, band=1, nodata_value=None):
     """Read a single-band raster file, south-west cell first.
 
     Parameters
@@ -147,9 +168,10 @@ def read_raster(path, *, fmt=None, variable=None, band=1, nodata=None):
         NetCDF variable to read; by default the only 2-D variable.
     band : int, optional
         GeoTIFF band, counted from 1.
-    nodata : float, optional
-        A value that marks missing cells in addition to the file's own
-        NoData value (compared to a relative tolerance of 1e-6).
+    nodata_value : float, optional
+        A value that marks missing cells in addition to the NoData value
+        the file's header declares (compared to a relative tolerance of
+        1e-6), for files that declare none or the wrong one.
 
     Returns
     -------
@@ -173,23 +195,36 @@ def read_raster(path, *, fmt=None, variable=None, band=1, nodata=None):
         raster = _read_geotiff(path, band)
     else:
         raster = _read_netcdf(path, variable)
-    if nodata is not None:
+    if nodata_value is not None:
         values = raster.values.copy()
-        values[np.isclose(values, nodata, rtol=1e-6, atol=0.0)] = np.nan
+        values[np.isclose(values, nodata_value, rtol=1e-6, atol=0.0)] = np.nan
         raster = Raster(values, raster.xy_of_lower_left, raster.xy_spacing, raster.crs)
     return raster
 
 
-def read_dem(path, *, fmt=None, variable=None, band=1, nodata=None, name="topographic__elevation"):
-    """Read a DEM into a RasterModelGrid; NoData cells become closed nodes.
+def read_dem(
+    path,
+    *,
+    fmt=None,
+    variable=None,
+    band=1,
+    nodata="open",
+    nodata_value=None,
+    name="topographic__elevation",
+):
+    """Read a DEM into a RasterModelGrid; NoData cells become open nodes or walls.
 
     Parameters
     ----------
     path : str or os.PathLike
         ESRI ASCII (``.asc``), GeoTIFF (``.tif``) or NetCDF (``.nc``) file
         of elevations, m.
-    fmt, variable, band, nodata
+    fmt, variable, band, nodata_value
         As for :func:`read_raster`.
+    nodata : {"open", "wall"}, optional
+        What the NoData cells become (see :func:`grid_from_raster`): open
+        boundary nodes through which material leaves (the default), or
+        walls.
     name : str, optional
         Name of the at-node elevation field.
 
@@ -209,6 +244,9 @@ def read_dem(path, *, fmt=None, variable=None, band=1, nodata=None, name="topogr
 
     Examples
     --------
+    The north-east cell has no data; it becomes an open node whose
+    elevation continues the row's slope of 1 m per cell:
+
     >>> import tempfile
     >>> from pathlib import Path
     >>> text = '''NCOLS 3
@@ -224,15 +262,16 @@ def read_dem(path, *, fmt=None, variable=None, band=1, nodata=None, name="topogr
     ...     dem = Path(folder) / "dem.asc"
     ...     _ = dem.write_text(text)
     ...     grid = read_dem(dem)
+    ...     walled = read_dem(dem, nodata="wall")
     >>> from landlab_granularflow.io import georeference_of
     >>> georeference_of(grid).xy_of_lower_left, float(grid.dx)
     ((105.0, 205.0), 10.0)
     >>> grid.at_node["topographic__elevation"].tolist()
-    [1.0, 2.0, 3.0, 4.0, 5.0, 5.0]
-    >>> int(grid.status_at_node[5]) == int(NodeStatus.CLOSED)
-    True
+    [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    >>> NodeStatus(grid.status_at_node[5]).name, NodeStatus(walled.status_at_node[5]).name
+    ('FIXED_VALUE', 'CLOSED')
     """
-    raster = read_raster(path, fmt=fmt, variable=variable, band=band, nodata=nodata)
+    raster = read_raster(path, fmt=fmt, variable=variable, band=band, nodata_value=nodata_value)
     if raster.georeference.is_geographic:
         warnings.warn(
             f"DEM {str(path)!r} has a geographic CRS: its cell size "
@@ -241,16 +280,23 @@ def read_dem(path, *, fmt=None, variable=None, band=1, nodata=None, name="topogr
             UserWarning,
             stacklevel=2,
         )
-    return grid_from_raster(raster, name=name, what=f"DEM {str(path)!r}")
+    return grid_from_raster(raster, nodata=nodata, name=name, what=f"DEM {str(path)!r}")
 
 
-def grid_from_raster(raster, *, name="topographic__elevation", units="m", what="raster"):
-    """Build a RasterModelGrid from a :class:`Raster`; NaN cells become closed nodes.
+def grid_from_raster(
+    raster, *, nodata="open", name="topographic__elevation", units="m", what="raster"
+):
+    """Build a RasterModelGrid from a :class:`Raster`; NaN cells become open nodes or walls.
 
     Parameters
     ----------
     raster : Raster
         The raster (south-west cell first).
+    nodata : {"open", "wall"}, optional
+        Status of the NaN (NoData) cells: ``"open"`` makes them FIXED_VALUE
+        boundary nodes, through which material leaves the grid as through
+        its perimeter; ``"wall"`` makes them CLOSED nodes. Their values are
+        filled by :func:`continued_elevation` in both cases.
     name : str, optional
         Name of the at-node field that receives the values.
     units : str, optional
@@ -262,27 +308,110 @@ def grid_from_raster(raster, *, name="topographic__elevation", units="m", what="
     -------
     RasterModelGrid
 
+    Raises
+    ------
+    ValueError
+        If ``nodata`` is not one of :data:`NODATA_MODES`, or the raster
+        has no valid cell.
+
     Examples
     --------
     >>> raster = Raster(np.array([[1.0, np.nan], [3.0, 4.0]]), (0.0, 0.0), (2.0, 1.0))
-    >>> grid = grid_from_raster(raster)
+    >>> grid = grid_from_raster(raster, nodata="wall")
     >>> float(grid.dx), float(grid.dy)
     (2.0, 1.0)
     >>> grid.at_node["topographic__elevation"].tolist()
-    [1.0, 1.0, 3.0, 4.0]
+    [1.0, 2.5, 3.0, 4.0]
     >>> grid.status_at_node.tolist()
     [1, 4, 1, 1]
     """
+    if nodata not in NODATA_MODES:
+        raise ValueError(
+            f"nodata must be one of {list(NODATA_MODES)} (got {nodata!r}); "
+            "a value that marks NoData cells is nodata_value"
+        )
     valid = np.isfinite(raster.values)
     if not valid.any():
         raise ValueError(f"{what} holds no valid cell (all NoData or NaN)")
     grid = RasterModelGrid(
         raster.shape, xy_spacing=raster.xy_spacing, xy_of_lower_left=raster.xy_of_lower_left
     )
-    grid.add_field(name, _fill_from_nearest(raster.values, valid).ravel(), at="node", units=units)
-    grid.status_at_node[~valid.ravel()] = NodeStatus.CLOSED
+    grid.add_field(name, continued_elevation(raster.values).ravel(), at="node", units=units)
+    grid.status_at_node[~valid.ravel()] = _STATUS_OF_NODATA[nodata]
     set_crs(grid, raster.crs)
     return grid
+
+
+def continued_elevation(values):
+    """Copy of a 2-D raster with its NaN cells filled by continuing the valid cells.
+
+    A NaN cell next to valid cells takes the mean of the linear
+    extrapolations ``2 z1 - z2`` from its valid neighbours ``z1`` whose next
+    cell on, ``z2``, is valid too; where there is no such pair, the mean of
+    the neighbours themselves. Neighbours along the rows and columns are
+    used first, the diagonal ones only by a cell that touches the data at a
+    corner alone. Every other NaN cell takes the value of the nearest filled
+    cell.
+
+    Extrapolating keeps, at the last valid cell, the central difference
+    equal to the one-sided difference inside the data and the second
+    difference zero: the slopes the flow sees next to a NoData edge are
+    those of the DEM, and a plane is continued exactly. The cells beyond
+    the first ring enter no difference of a valid cell; the nearest value
+    keeps them from running off to extreme elevations.
+
+    Parameters
+    ----------
+    values : ndarray of float, shape (n_rows, n_cols)
+        Elevations, m; NaN where there is no data (at least one cell valid).
+
+    Returns
+    -------
+    ndarray of float, shape (n_rows, n_cols)
+
+    Examples
+    --------
+    >>> z = np.array([[0.0, 1.0, np.nan, np.nan], [0.0, 1.0, 2.0, np.nan]])
+    >>> continued_elevation(z).tolist()
+    [[0.0, 1.0, 2.0, 2.0], [0.0, 1.0, 2.0, 3.0]]
+    """
+    values = np.array(values, dtype=float)
+    missing = np.isnan(values)
+    if not missing.any():
+        return values
+    padded = np.pad(values, 2, constant_values=np.nan)
+    ring = np.full(values.shape, np.nan)
+    for steps in (_AXIS_STEPS, _DIAGONAL_STEPS):
+        for linear in (True, False):
+            total, count = _extrapolations(padded, steps, linear)
+            ring = np.where(np.isnan(ring) & (count > 0), total / np.maximum(count, 1), ring)
+    filled = np.where(missing, ring, values)
+    return _fill_from_nearest(filled, np.isfinite(filled))
+
+
+def _extrapolations(padded, steps, linear):
+    """Sum and number of the estimates of each cell from its neighbours at ``steps``.
+
+    ``padded`` is the raster with a NaN rim two cells wide; the results
+    have the raster's shape. With ``linear`` the estimates are ``2 z1 - z2``
+    from the pairs of valid cells (neighbour ``z1``, next cell ``z2``), else
+    the valid neighbours' values.
+    """
+    n_rows, n_cols = padded.shape[0] - 4, padded.shape[1] - 4
+
+    def shifted(d_row, d_col):
+        return padded[2 + d_row : 2 + d_row + n_rows, 2 + d_col : 2 + d_col + n_cols]
+
+    total = np.zeros((n_rows, n_cols))
+    count = np.zeros((n_rows, n_cols), dtype=int)
+    for d_row, d_col in steps:
+        near, far = shifted(d_row, d_col), shifted(2 * d_row, 2 * d_col)
+        estimate, known = (
+            (2.0 * near - far, np.isfinite(near + far)) if linear else (near, np.isfinite(near))
+        )
+        total += np.where(known, estimate, 0.0)
+        count += known
+    return total, count
 
 
 def _fill_from_nearest(values, valid):

@@ -1,9 +1,11 @@
 """Read vector geometries (release areas, observed footprints, paths) from GeoJSON and shapefiles.
 
 :func:`read_vector_file` turns a GeoJSON file or a shapefile into one
-GeoJSON ``FeatureCollection``; :func:`geometries_of` lists the geometries of
-any GeoJSON object, and :func:`crs_of` tells the coordinate reference system
-(CRS) a file names, if any. Nothing is reprojected: the coordinates are
+GeoJSON object (a shapefile's attributes become the ``properties`` of its
+features); :func:`geometries_of` lists the geometries of any GeoJSON
+object, :func:`features_of` its features with their properties, and
+:func:`crs_of` tells the coordinate reference system (CRS) a file names, if
+any. Nothing is reprojected: the coordinates are
 used as the grid's, and a CRS that differs from the grid's is an error for
 the callers that check it.
 """
@@ -31,8 +33,10 @@ def read_vector_file(path):
     -------
     dict
         A GeoJSON object: the file's own for a GeoJSON file; for a
-        shapefile a ``FeatureCollection`` of its shapes, with the WKT of its
-        ``.prj`` file (where there is one) as a named ``"crs"`` member.
+        shapefile a ``FeatureCollection`` of its shapes, each a ``Feature``
+        whose ``properties`` are the shape's attributes (its record in the
+        ``.dbf`` file), with the WKT of its ``.prj`` file (where there is
+        one) as a named ``"crs"`` member.
 
     Raises
     ------
@@ -63,11 +67,8 @@ def read_vector_file(path):
         import shapefile
 
         with shapefile.Reader(str(path)) as shapes:
-            geometries = [shape.__geo_interface__ for shape in shapes.shapes()]
-        collection = {
-            "type": "FeatureCollection",
-            "features": [{"type": "Feature", "geometry": g} for g in geometries],
-        }
+            features = [record.__geo_interface__ for record in shapes.shapeRecords()]
+        collection = {"type": "FeatureCollection", "features": features}
         projection = path.with_suffix(".prj")
         if projection.is_file() and projection.read_text().strip():
             name = projection.read_text().strip()
@@ -100,14 +101,37 @@ def geometries_of(geojson):
     >>> geometries_of(collection) == [point]
     True
     """
+    return [geometry for geometry, _ in features_of(geojson)]
+
+
+def features_of(geojson):
+    """The geometries of a GeoJSON object with the properties of their features.
+
+    ``geojson`` is as for :func:`geometries_of`.
+
+    Returns
+    -------
+    list of (mapping, mapping or None)
+        ``(geometry, properties)`` in file order; the properties are None
+        for a bare geometry (and for a feature without any).
+
+    Examples
+    --------
+    >>> point = {"type": "Point", "coordinates": [1.0, 2.0]}
+    >>> features_of({"type": "Feature", "geometry": point, "properties": {"h": 2.0}})
+    [({'type': 'Point', 'coordinates': [1.0, 2.0]}, {'h': 2.0})]
+    >>> features_of(point)[0][1] is None
+    True
+    """
     if not isinstance(geojson, Mapping):
         raise ValueError(f"a GeoJSON object must be a mapping (got {type(geojson).__name__})")
     kind = geojson.get("type")
     if kind == "FeatureCollection":
-        return [geometry for feature in geojson["features"] for geometry in geometries_of(feature)]
+        return [pair for feature in geojson["features"] for pair in features_of(feature)]
     if kind == "Feature":
-        return geometries_of(geojson["geometry"])
-    return [geojson]
+        properties = geojson.get("properties")
+        return [(geometry, properties) for geometry in geometries_of(geojson["geometry"])]
+    return [(geojson, None)]
 
 
 def crs_of(geojson):

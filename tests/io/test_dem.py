@@ -57,7 +57,7 @@ def top_first(dx, dy):
 
 
 def assert_dem(grid, dx, dy, crs):
-    """The grid holds the asymmetric DEM: geometry, values, closed NoData nodes, CRS."""
+    """The grid holds the asymmetric DEM: geometry, values, open NoData nodes, CRS."""
     assert grid.shape == (N_ROWS, N_COLS)
     assert (grid.dx, grid.dy) == pytest.approx((dx, dy), rel=1e-12)
     assert tuple(grid.xy_of_lower_left) == pytest.approx(
@@ -72,14 +72,10 @@ def assert_dem(grid, dx, dy, crs):
     np.testing.assert_allclose(z[~nodata], expected[~nodata], rtol=0, atol=1e-9)
     # Node 0 is the south-west pixel, the lowest value; the north-east corner is NoData.
     assert z[0] == pytest.approx(elevation(WEST + 0.5 * dx, SOUTH + 0.5 * dy), abs=1e-9)
-    closed = grid.status_at_node == NodeStatus.CLOSED
-    np.testing.assert_array_equal(closed, nodata)
-    assert np.all(np.isfinite(z))
-    # A filled node takes the value of a valid node next to it.
-    for node in np.flatnonzero(nodata):
-        neighbours = grid.adjacent_nodes_at_node[node]
-        neighbours = neighbours[(neighbours >= 0) & ~nodata[np.maximum(neighbours, 0)]]
-        assert np.any(np.isclose(z[node], z[neighbours], rtol=0, atol=1e-12))
+    assert np.all(grid.status_at_node[nodata] == NodeStatus.FIXED_VALUE)
+    assert not np.any(grid.status_at_node == NodeStatus.CLOSED)
+    # The surface is linear along rows and columns: the filled cells continue it exactly.
+    np.testing.assert_allclose(z[nodata], expected[nodata], rtol=0, atol=1e-9)
     assert georeference_of(grid).crs == crs
 
 
@@ -142,7 +138,7 @@ def test_esri_ascii_prj_gives_crs(tmp_path):
     assert_dem(read_dem(path), 10.0, 10.0, UTM32_WKT)
 
 
-def test_esri_ascii_nan_cells_are_closed_too(tmp_path):
+def test_esri_ascii_nan_cells_are_nodata_too(tmp_path):
     path = write_esri_ascii(tmp_path / "dem.asc", 10.0, nodata=float("nan"))
     assert_dem(read_dem(path), 10.0, 10.0, None)
 
@@ -158,12 +154,27 @@ def test_esri_ascii_round_trip_through_landlab_dump(tmp_path):
     assert not np.any(back.status_at_node == NodeStatus.CLOSED)
 
 
-def test_extra_nodata_value(tmp_path):
+def test_extra_nodata_value_and_walls(tmp_path):
     path = write_esri_ascii(tmp_path / "dem.asc", 10.0)
     z_south_west = elevation(WEST + 5.0, SOUTH + 5.0)
-    grid = read_dem(path, nodata=z_south_west)
+    grid = read_dem(path, nodata_value=z_south_west, nodata="wall")
     assert grid.status_at_node[0] == NodeStatus.CLOSED
     assert np.count_nonzero(grid.status_at_node == NodeStatus.CLOSED) == len(NODATA_CELLS) + 1
+    # The walls' elevations continue the terrain as the open nodes' do.
+    np.testing.assert_allclose(
+        grid.at_node["topographic__elevation"],
+        read_dem(path, nodata_value=z_south_west).at_node["topographic__elevation"],
+        rtol=0,
+        atol=0,
+    )
+
+
+@pytest.mark.parametrize("nodata", ["closed", -9999.0, None])
+def test_nodata_must_be_open_or_wall(tmp_path, nodata):
+    path = write_esri_ascii(tmp_path / "dem.asc", 10.0)
+    message = rf"nodata must be one of \['open', 'wall'\] \(got {nodata!r}\); .* nodata_value"
+    with pytest.raises(ValueError, match=message):
+        read_dem(path, nodata=nodata)
 
 
 def test_format_from_suffix_or_fmt(tmp_path):
@@ -208,11 +219,10 @@ def test_geotiff_rectangular_pixels_float32(tmp_path):
     grid = read_dem(path)
     assert (grid.dx, grid.dy) == (4.0, 2.5)
     z = grid.at_node["topographic__elevation"]
-    open_nodes = grid.status_at_node != NodeStatus.CLOSED
     expected = elevation(grid.x_of_node, grid.y_of_node)
-    # float32 storage: about 7 significant digits of ~500 m.
-    np.testing.assert_allclose(z[open_nodes], expected[open_nodes], rtol=0, atol=1e-4)
-    assert np.count_nonzero(~open_nodes) == len(NODATA_CELLS)
+    # float32 storage: about 7 significant digits of ~500 m; the filled cells continue it.
+    np.testing.assert_allclose(z, expected, rtol=0, atol=1e-3)
+    assert np.count_nonzero(grid.status_at_node == NodeStatus.CORE) == 3 * 5 - 1
 
 
 @needs_rasterio
@@ -322,7 +332,8 @@ def test_raster_matching(tmp_path):
     raster = read_raster(write_esri_ascii(tmp_path / "dem.asc", 10.0))
     grid = read_dem(tmp_path / "dem.asc")
     values = raster.at_nodes_of(grid)
-    np.testing.assert_array_equal(np.isnan(values), grid.status_at_node == NodeStatus.CLOSED)
+    walls = read_dem(tmp_path / "dem.asc", nodata="wall").status_at_node == NodeStatus.CLOSED
+    np.testing.assert_array_equal(np.isnan(values), walls)
     shifted = Raster(raster.values, (WEST, SOUTH), raster.xy_spacing)
     with pytest.raises(ValueError, match="lower-left node"):
         shifted.at_nodes_of(grid, what="thickness")
