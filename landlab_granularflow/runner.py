@@ -8,13 +8,15 @@ paths are relative to the file::
     # format = "netcdf"           # when the suffix does not tell
     # variable = "elevation"      # NetCDF: the variable to read
     # band = 1                    # GeoTIFF: the band
-    # nodata = -9999.0            # a NoData value besides the file's own
+    # nodata = "open"             # NoData cells let material leave; or "wall"
+    # nodata_value = -9999.0      # a NoData value besides the file's own
 
     [release]                     # one of raster, polygon, mask
     polygon = "release.geojson"   # GeoJSON, shapefile, or [[x, y], ...]
     # raster = "thickness.asc"    # thickness on the DEM's grid, m
     # mask = "zone.asc"           # 0/1 on the DEM's grid (NoData: 0)
     thickness = 2.0               # m (polygon and mask)
+    # thickness_attribute = "thickness"  # polygon: each polygon's own, m
     thickness_is = "bed_normal"   # or "vertical"
 
     [model]                       # keywords of ShallowGranularFlow
@@ -30,8 +32,13 @@ paths are relative to the file::
     netcdf = "runout.nc"          # in the output folder
     maps = true                   # PNG hazard maps next to it
 
-NoData and NaN cells of the DEM become closed nodes (walls); the summary
-counts them. :func:`load_config` checks everything before a run starts
+NoData and NaN cells of the DEM are open boundary nodes by default: material
+that reaches them leaves the grid, as it does through the grid's perimeter
+(``nodata = "wall"`` makes them walls instead; see
+:func:`~landlab_granularflow.io.read_dem`). A release polygon whose file
+names a CRS must be in the DEM's. The summary tells how much material
+left, by side of the grid and at NoData cells, and the main exits
+(:mod:`landlab_granularflow.outflow`). :func:`load_config` checks everything before a run starts
 (unknown tables and entries, and the type and range of every entry: a
 ``[model]`` entry must have the type of the component keyword's default)
 and names the file, the entry and what it must be; :func:`run` does the job
@@ -68,9 +75,14 @@ from landlab import NodeStatus
 from . import rheology as _rheology
 from .component import ShallowGranularFlow
 from .io.dem import FORMAT_OF_SUFFIX
+from .io.dem import NODATA_MODES
 from .io.dem import read_dem
 from .io.dem import read_raster
 from .io.netcdf import Recorder
+from .outflow import OutflowTracker
+from .outflow import open_nodes
+from .outflow import outflow_by_edge
+from .outflow import outflow_exits
 from .release import THICKNESS_CONVENTIONS
 from .release import release_from_mask
 from .release import release_from_polygon
@@ -80,6 +92,8 @@ from .release import release_from_raster
 DEPOSIT_DEPTH = 0.05
 #: Ending of the checkpoint file that replaces the NetCDF file's ``.nc``.
 CHECKPOINT_SUFFIX = ".checkpoint.nc"
+#: Exits listed by :func:`format_summary`, the largest first.
+LISTED_EXITS = 3
 
 _RELEASE_KINDS = ("raster", "polygon", "mask")
 _DEM_FORMATS = sorted(set(FORMAT_OF_SUFFIX.values()))
@@ -109,6 +123,9 @@ def _is_polygon(value):
 _KINDS = {
     "path": (lambda value: isinstance(value, str) and value != "", "a file path (a string)"),
     "text": (lambda value: isinstance(value, str), "a string"),
+    "name": (lambda value: isinstance(value, str) and value != "", "a name (a string)"),
+    "nodata": (lambda value: value in NODATA_MODES,
+               f"one of {list(NODATA_MODES)} (a NoData value goes in nodata_value)"),
     "format": (lambda value: value in _DEM_FORMATS, f"one of {_DEM_FORMATS}"),
     "band": (lambda value: isinstance(value, int) and not isinstance(value, bool) and value >= 1,
              "a band number, an integer >= 1"),
@@ -125,9 +142,10 @@ _KINDS = {
 #: The entries of each table and their kinds; [model] is checked against the component.
 _SECTIONS = {
     "dem": {"path": "path", "format": "format", "variable": "text", "band": "band",
-            "nodata": "number"},
+            "nodata": "nodata", "nodata_value": "number"},
     "release": {"raster": "path", "polygon": "polygon", "mask": "path",
-                "thickness": "thickness", "thickness_is": "convention"},
+                "thickness": "thickness", "thickness_attribute": "name",
+                "thickness_is": "convention"},
     "model": None,
     "run": {"duration": "seconds", "output_interval": "seconds", "stop_at_rest": "boolean"},
     "output": {"netcdf": "path", "maps": "boolean"},
@@ -269,8 +287,20 @@ def _release_table(release, folder, path):
         )
     kind = kinds[0]
     release = dict(release)
-    if kind != "raster" and "thickness" not in release:
-        raise ConfigError(f"{str(path)!r}: [release] with a {kind} needs a thickness, m")
+    if "thickness_attribute" in release:
+        if kind != "polygon":
+            raise ConfigError(
+                f"{str(path)!r}: [release] thickness_attribute is for a polygon, not a {kind}"
+            )
+        if "thickness" in release:
+            raise ConfigError(
+                f"{str(path)!r}: [release] takes a thickness or a thickness_attribute, not both"
+            )
+    elif kind != "raster" and "thickness" not in release:
+        raise ConfigError(
+            f"{str(path)!r}: [release] with a {kind} needs a thickness, m"
+            + (" (or a thickness_attribute)" if kind == "polygon" else "")
+        )
     release.setdefault("thickness_is", "bed_normal")
     if isinstance(release[kind], str):
         release[kind] = folder / release[kind]
@@ -336,8 +366,7 @@ def _instance(table, base, name, where):
     law = parameters.pop("name", None)
     if law not in base.registry:
         raise ConfigError(
-            f"{where}: [model] {name} needs a name, one of {sorted(base.registry)} "
-            f"(got {law!r})"
+            f"{where}: [model] {name} needs a name, one of {sorted(base.registry)} (got {law!r})"
         )
     try:
         return base.registry[law](**parameters)
@@ -366,7 +395,13 @@ def build_run(config):
     if "raster" in release:
         released = release_from_raster(grid, release["raster"], **placement)
     elif "polygon" in release:
-        released = release_from_polygon(grid, release["polygon"], release["thickness"], **placement)
+        released = release_from_polygon(
+            grid,
+            release["polygon"],
+            release.get("thickness"),
+            thickness_attribute=release.get("thickness_attribute"),
+            **placement,
+        )
     else:
         where = f"release mask {str(release['mask'])!r}"
         mask = read_raster(release["mask"]).at_nodes_of(grid, what=where)
@@ -411,11 +446,14 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         the highest released node to the farthest node of the deposit,
         depth > :data:`DEPOSIT_DEPTH`), ``drop_height`` (m, between the
         same nodes) and ``reach_angle`` (degrees), ``max_speed`` (m/s),
-        ``closed_nodes`` (the nodes without DEM data, made walls),
-        ``simulated_time`` (s), ``at_rest`` (bool), ``steps``,
-        ``resumed_from`` (the time of the checkpoint the run continued
-        from, s, or None), ``wall_time`` (s, of this call's simulation) and
-        the ``files`` written.
+        ``closed_nodes`` (walls: the nodes without DEM data with
+        ``nodata = "wall"``), ``open_inside`` (open nodes inside the
+        perimeter: the nodes without DEM data otherwise), where the
+        outflow left (``outflow_at_node``, ``outflow_by_edge`` and
+        ``outflow_exits``, see :func:`summarize`), ``simulated_time``
+        (s), ``at_rest`` (bool), ``steps``, ``resumed_from`` (the time of
+        the checkpoint the run continued from, s, or None), ``wall_time``
+        (s, of this call's simulation) and the ``files`` written.
 
     Raises
     ------
@@ -437,18 +475,20 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         folder = Path(output_dir)
         recorder, checkpoint, resumed = _recorder(flow, config, folder, resume)
         resumed_from = flow.elapsed_time if resumed else None
+    tracker = OutflowTracker(flow)
     start = time.perf_counter()
     with recorder:
         stopped = resumed_from is not None and config.stop_at_rest and not is_moving(flow)
         while not stopped and flow.elapsed_time < config.duration:
             recorder.run(min(config.output_interval, config.duration - flow.elapsed_time))
+            tracker.update()
             if checkpoint is not None:
                 flow.write_checkpoint(checkpoint)
             if progress is not None:
                 progress(flow.elapsed_time, config.duration)
             stopped = config.stop_at_rest and not is_moving(flow)
         wall = time.perf_counter() - start
-    summary = summarize(grid, flow, released)
+    summary = summarize(grid, flow, released, outflow_at_node=tracker.at_node)
     summary.update(wall_time=wall, at_rest=not is_moving(flow), resumed_from=resumed_from,
                    files=[])  # fmt: skip
     if output_dir is not None:
@@ -493,16 +533,35 @@ def is_moving(flow):
     return bool(np.any((speed > 0.0) & (depth > (flow.film_thickness or 0.0))))
 
 
-def summarize(grid, flow, released):
-    """Volumes, runout and speed of a run (see :func:`run`)."""
+def summarize(grid, flow, released, *, outflow_at_node=None):
+    """Volumes, runout and speed of a run (see :func:`run`).
+
+    Parameters
+    ----------
+    grid : RasterModelGrid
+        The run's grid.
+    flow : ShallowGranularFlow
+        The component.
+    released : float
+        Released volume, m^3.
+    outflow_at_node : ndarray of float, optional
+        Volume that left into each open node, m^3
+        (:attr:`~landlab_granularflow.outflow.OutflowTracker.at_node`); with
+        it, the summary also has ``outflow_at_node``, ``outflow_by_edge``
+        (:func:`~landlab_granularflow.outflow.outflow_by_edge`) and
+        ``outflow_exits`` (:func:`~landlab_granularflow.outflow.outflow_exits`).
+    """
     depth = grid.at_node["granular_flow__depth"]
     z = grid.at_node["topographic__elevation"]
+    inside = np.ones(grid.shape, dtype=bool)
+    inside[[0, -1], :] = inside[:, [0, -1]] = False
     summary = {
         "released": released,
         "deposited": flow.total_volume,
         "outflow": flow.volume_outflow,
         "max_speed": float(grid.at_node["granular_flow__max_speed"].max()),
         "closed_nodes": int(np.count_nonzero(grid.status_at_node == NodeStatus.CLOSED)),
+        "open_inside": int(np.count_nonzero(open_nodes(grid) & inside.ravel())),
         "simulated_time": flow.elapsed_time,
         "steps": flow.substeps,
     }
@@ -524,6 +583,12 @@ def summarize(grid, flow, released):
         )
     else:
         summary.update(runout_length=0.0, drop_height=0.0, reach_angle=float("nan"))
+    if outflow_at_node is not None:
+        summary.update(
+            outflow_at_node=outflow_at_node,
+            outflow_by_edge=outflow_by_edge(grid, outflow_at_node),
+            outflow_exits=outflow_exits(grid, outflow_at_node),
+        )
     return summary
 
 
@@ -551,9 +616,38 @@ def format_summary(summary):
     ]
     if summary["resumed_from"] is not None:
         lines.append(f"resumed from the checkpoint at t = {summary['resumed_from']:g} s")
+    if summary["outflow"] > 0.0 and "outflow_by_edge" in summary:
+        lines += _outflow_lines(summary)
     if summary["closed_nodes"]:
         lines.append(
             f"{summary['closed_nodes']} node(s) without DEM data (NoData or NaN) closed as walls"
         )
+    if summary["open_inside"]:
+        lines.append(
+            f"{summary['open_inside']} open node(s) inside the grid's edges (DEM cells "
+            "without data): material that reaches them leaves the grid"
+        )
     lines += [f"wrote {path}" for path in summary["files"]]
+    return lines
+
+
+def _outflow_lines(summary):
+    """Where the outflow left: by edge, and the largest exits."""
+    total = summary["outflow"]
+    names = {"nodata": "at NoData cells"}
+    edges = ", ".join(
+        f"{volume:.6g} m3 ({volume / total:.0%}) {names.get(edge, f'{edge} edge')}"
+        for edge, volume in summary["outflow_by_edge"].items()
+        if volume > 0.0
+    )
+    lines = [f"left the grid: {edges}"]
+    exits = summary["outflow_exits"]
+    for exit_ in exits[:LISTED_EXITS]:
+        lines.append(
+            f"  exit of {exit_['volume']:.6g} m3 around x = {exit_['x']:.1f} m, "
+            f"y = {exit_['y']:.1f} m ({exit_['nodes']} open node(s))"
+        )
+    if len(exits) > LISTED_EXITS:
+        rest = sum(exit_["volume"] for exit_ in exits[LISTED_EXITS:])
+        lines.append(f"  {len(exits) - LISTED_EXITS} smaller exit(s), {rest:.6g} m3 in all")
     return lines

@@ -51,7 +51,7 @@ netcdf = "run.nc"
 maps = false
 """
 #: The raster release as a polygon (m, the DEM's coordinates).
-POLYGON = 'polygon = [[6.0, 8.0], [14.0, 8.0], [14.0, 16.0], [6.0, 16.0]]\nthickness = 1.0'
+POLYGON = "polygon = [[6.0, 8.0], [14.0, 8.0], [14.0, 16.0], [6.0, 16.0]]\nthickness = 1.0"
 
 
 def slope_grid(shape=SHAPE, spacing=SPACING):
@@ -121,8 +121,8 @@ MODEL = "basal_friction_angle = 20.0"
          "'stop_at_rest']"),
         ([(RELEASE, f"{RELEASE}\nheight = 1.0")], "unknown entry ['height'] in [release]"),
         ([('path = "dem.asc"', 'path = "dem.asc"\nresolution = 2.0')],
-         "unknown entry ['resolution'] in [dem]; allowed: ['band', 'format', 'nodata', 'path', "
-         "'variable']"),
+         "unknown entry ['resolution'] in [dem]; allowed: ['band', 'format', 'nodata', "
+         "'nodata_value', 'path', 'variable']"),
         # the release: negative, NaN or not a number; conventions and polygons
         ([(RELEASE, POLYGON.replace("1.0", "[1, 2]"))],
          "[release] thickness must be a thickness in m, a number >= 0 (got [1, 2])"),
@@ -139,6 +139,22 @@ MODEL = "basal_friction_angle = 20.0"
          "[dem] band must be a band number, an integer >= 1 (got 0)"),
         ([('path = "dem.asc"', 'path = "dem.asc"\nformat = "png"')],
          "[dem] format must be one of ['esri_ascii', 'geotiff', 'netcdf'] (got 'png')"),
+        ([('path = "dem.asc"', 'path = "dem.asc"\nnodata = "closed"')],
+         "[dem] nodata must be one of ['open', 'wall'] (a NoData value goes in nodata_value) "
+         "(got 'closed')"),
+        ([('path = "dem.asc"', 'path = "dem.asc"\nnodata = -9999.0')],
+         "[dem] nodata must be one of ['open', 'wall'] (a NoData value goes in nodata_value) "
+         "(got -9999.0)"),
+        ([('path = "dem.asc"', 'path = "dem.asc"\nnodata_value = "none"')],
+         "[dem] nodata_value must be a finite number (got 'none')"),
+        ([(RELEASE, POLYGON.replace("thickness = 1.0", 'thickness_attribute = ""'))],
+         "[release] thickness_attribute must be a name (a string) (got '')"),
+        ([(RELEASE, POLYGON + '\nthickness_attribute = "h"')],
+         "[release] takes a thickness or a thickness_attribute, not both"),
+        ([(RELEASE, f'{RELEASE}\nthickness_attribute = "h"')],
+         "[release] thickness_attribute is for a polygon, not a raster"),
+        ([(RELEASE, POLYGON.replace("\nthickness = 1.0", ""))],
+         "[release] with a polygon needs a thickness, m (or a thickness_attribute)"),
         ([("maps = false", "maps = 1")], "[output] maps must be true or false (got 1)"),
         ([('netcdf = "run.nc"', "netcdf = 3")],
          "[output] netcdf must be a file path (a string) (got 3)"),
@@ -213,17 +229,26 @@ def test_a_dem_cell_size_must_be_positive(config, capsys, cell_size):
     assert f"cell size must be greater than zero ({cell_size})" in err, err
 
 
-def test_nodata_holes_in_the_dem_are_closed_and_reported(config):
+@pytest.mark.parametrize(
+    "nodata, status, line",
+    [
+        (None, NodeStatus.FIXED_VALUE,
+         "3 open node(s) inside the grid's edges (DEM cells without data): material that "
+         "reaches them leaves the grid"),
+        ("wall", NodeStatus.CLOSED, "3 node(s) without DEM data (NoData or NaN) closed as walls"),
+    ],
+)  # fmt: skip
+def test_nodata_holes_in_the_dem_are_open_or_walls_and_reported(config, nodata, status, line):
     grid = slope_grid()
     holes = [int(np.ravel_multi_index(cell, SHAPE)) for cell in [(6, 9), (7, 12), (3, 15)]]
     write_raster(config.parent / "dem.asc", grid, "topographic__elevation", nodata_at=holes)
+    if nodata is not None:
+        edited(config, ('path = "dem.asc"', f'path = "dem.asc"\nnodata = "{nodata}"'))
     built, _, _ = runner.build_run(runner.load_config(config))
-    assert np.all(built.status_at_node[holes] == NodeStatus.CLOSED)
+    assert np.all(built.status_at_node[holes] == status)
     summary = runner.run(config)
-    assert summary["closed_nodes"] == 3
-    assert "3 node(s) without DEM data (NoData or NaN) closed as walls" in runner.format_summary(
-        summary
-    )
+    assert summary["closed_nodes"] + summary["open_inside"] == 3
+    assert line in runner.format_summary(summary)
     assert summary["volume_error"] < 1e-12
 
 
