@@ -698,7 +698,7 @@ class ShallowGranularFlow(Component):
             kind = _terrain.node_kinds(grid)
             _check_at_nodes(
                 z, np.isfinite(z) | (kind.ravel() == WALL), "topographic__elevation",
-                "finite where the node is not closed (close NoData nodes; read_dem does)",
+                "finite where the node is not closed (read_dem fills or closes NoData nodes)",
             )  # fmt: skip
             terrain = self._build_terrain(kind)
             if self._solver is None:
