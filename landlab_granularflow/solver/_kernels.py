@@ -106,10 +106,10 @@ _ONE = np.uintp(1)
 #: Bits of the rest flags of a node (see :func:`mark_static`): friction holds
 #: it at rest; the material on its face above (x-face, or y-face shifted by
 #: ``Y_FLAGS``) is pushed up, or down, across it beyond static friction; the
-#: node is at rest (held or not).
+#: node is at rest (held or not); its velocity is zero.
 STATIC, PUSHES_UP, PUSHES_DOWN = 1, 2, 4
 Y_FLAGS = 2
-RESTING = 32
+RESTING, STOPPED = 32, 64
 
 
 @nb.njit(inline="always", **_JIT)
@@ -406,9 +406,9 @@ def _held(node, other, toward, thickness, static, film):
     """True where the material of ``node`` stays put on its face to ``other``.
 
     A static cell and a residual layer stay put (see :func:`mark_static`
-    and :func:`_velocity`), and so does material at rest that moving
-    material of ``other`` flows into (``toward``, its velocity pointing at
-    ``node``): an
+    and :func:`_velocity`), and so does material that friction has stopped
+    (velocity zero) where moving material of ``other`` flows into it
+    (``toward``, its velocity pointing at ``node``): an
     arriving flow enters it as it would a held cell, rather than the
     centred flux carrying material at rest out against the flow, which on a
     flank would lift it up the slope to slide back for ever.
@@ -417,8 +417,8 @@ def _held(node, other, toward, thickness, static, film):
     flags = static[node]
     # A dry node holds nothing, whatever its flag: only the active region's
     # flags are kept up to date, and outside it every node is dry.
-    moves = (thickness[other] > film) & ((static[other] & RESTING) == 0)
-    struck = ((flags & RESTING) != 0) & toward & moves
+    moves = (thickness[other] > film) & ((static[other] & STOPPED) == 0)
+    struck = ((flags & STOPPED) != 0) & toward & moves
     return (h > 0.0) & (((flags & STATIC) != 0) | (h <= film) | struck)
 
 
@@ -1103,9 +1103,10 @@ def mark_static(
             resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
             eligible = _eligible(i, u, v, terrain, static_friction, dt, previous)
             is_static = resting & eligible & holds & (not yields_x) & (not yields_y)
+            stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
             static[i] = (
-                (STATIC if is_static else 0) | (RESTING if resting else 0) | flags_x
-                | (flags_y << Y_FLAGS)
+                (STATIC if is_static else 0) | (RESTING if resting else 0)
+                | (STOPPED if stopped else 0) | flags_x | (flags_y << Y_FLAGS)
             )  # fmt: skip
             count += is_static
     return count

@@ -77,6 +77,7 @@ import numpy as np
 from . import _kernels as kernels
 from .region import ActiveRegion
 from .region import every_node
+from .region import fill_segments
 
 #: How often a step is halved before the solver gives up on positivity.
 MAX_STEP_HALVINGS = 30
@@ -596,14 +597,18 @@ class FiniteVolumeSolver:
             self._prediction,
         )  # fmt: skip
 
-    def _mark_static(self, state):
+    def _mark_static(self, state, fresh):
         """Flag the cells of ``state`` that friction holds at rest (see kernels.mark_static).
 
         Passes until the number of static cells does not change; each
-        reads the flags of the pass before, of this stage or the last.
+        reads the flags of the pass before. With ``fresh`` (the first stage
+        of a step) the first pass starts from no flags, so that any cell at
+        rest may be held again; otherwise from the last stage's.
         """
         if not self._static_friction_known:
             self._update_static_friction(state[0])
+        if fresh:
+            fill_segments(self._static, 0, self.segments)
         count = None
         for _ in range(MAX_REST_PASSES):
             self._static, self._previous = self._previous, self._static
@@ -662,7 +667,7 @@ class FiniteVolumeSolver:
         ``dt`` is None for the first stage of a step, which chooses the step.
         """
         self._coefficients(state)
-        self._mark_static(state)
+        self._mark_static(state, fresh=dt is None)
         self._sweep(state)
         if dt is None:
             dt = self._cfl_step(remaining, time)
