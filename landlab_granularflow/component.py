@@ -423,7 +423,7 @@ class ShallowGranularFlow(Component):
         >>> flow.at_rest
         False
         >>> flow.run_one_step(5.0)
-        >>> flow.at_rest, flow.came_to_rest < 5.0
+        >>> flow.at_rest, bool(flow.came_to_rest < 5.0)
         (True, True)
         """
         return self._solver is not None and self._solver.at_rest

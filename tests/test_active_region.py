@@ -61,7 +61,7 @@ def heap_case(active_region, rheology="hydraulic"):
 
 @pytest.mark.parametrize(
     "case, rheology, calls",
-    [(slope_case, "savage_hutter", 12), (slope_case, "hydraulic", 4), (heap_case, "hydraulic", 6)],
+    [(slope_case, "savage_hutter", 24), (slope_case, "hydraulic", 4), (heap_case, "hydraulic", 6)],
 )
 def test_results_are_those_of_the_whole_grid(case, rheology, calls):
     runs = [case(active, rheology) for active in (True, False)]

@@ -119,7 +119,7 @@ def test_a_runaway_is_stopped_with_where_and_what():
         ("granular_flow__depth", np.inf, "granular_flow__depth must be finite and >= 0 m"),
         ("granular_flow__depth", -0.1, "1 node.* node 77"),
         ("granular_flow__x_velocity", np.nan, "granular_flow__x_velocity must be finite"),
-        ("topographic__elevation", np.nan, "close NoData nodes"),
+        ("topographic__elevation", np.nan, "read_dem fills or closes NoData nodes"),
     ],
 )
 def test_bad_fields_name_the_node(field, value, message):
