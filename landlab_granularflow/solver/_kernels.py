@@ -926,6 +926,28 @@ def _slow(i, u, v, terrain, static_friction, dt):
 
 
 @nb.njit(inline="always", **_JIT)
+def _push_flags(i, j, p_i, p_j, gravity, holding, k_coef):
+    """:data:`PUSHES_UP` if the material on the face from ``i`` up to ``j`` is
+    driven up across it harder than static friction ``holding`` holds it
+    (with the closure's coefficients on both sides), :data:`PUSHES_DOWN` if
+    down (see :func:`_face_drive`)."""
+    push = k_coef[i] * p_i - k_coef[j] * p_j + gravity
+    return (PUSHES_UP if push > holding else 0) | (PUSHES_DOWN if -push > holding else 0)
+
+
+@nb.njit(inline="always", **_JIT)
+def _face_flags(i, stride, spacing, thickness, k_coef, terrain, gravity_row, bed, face_gravity,
+                face_nu, static_friction, wb):  # fmt: skip
+    """The :func:`_push_flags` of the face above node ``i`` along ``stride``."""
+    high = i + stride
+    p_i, p_high, gravity, mass = _face_drive(
+        i, high, True, spacing, thickness, terrain, gravity_row, bed, face_gravity, face_nu, wb
+    )  # fmt: skip
+    holding = _face_friction(i, high, terrain, static_friction) * mass
+    return _push_flags(i, high, p_i, p_high, gravity, holding, k_coef)
+
+
+@nb.njit(inline="always", **_JIT)
 def _eligible(j, u, v, terrain, static_friction, dt, previous):
     """True if material at rest at node ``j`` may be held: it was static in the
     ``previous`` flags, or it has come to rest since (it was not at rest
@@ -1032,9 +1054,7 @@ def _axis_drive(
     )  # fmt: skip
     along = along if (kind[high] != WALL) | (along < 0.0) else 0.0
     along = along if (kind[low] != WALL) | (along > 0.0) else 0.0
-    push = k_coef[i] * p_i - k_coef[high] * p_high + g_high
-    flags = (PUSHES_UP if push > holds_high else 0) | (PUSHES_DOWN if -push > holds_high else 0)
-    return yields, along, flags
+    return yields, along, _push_flags(i, high, p_i, p_high, g_high, holds_high, k_coef)
 
 
 @nb.njit(**_PAR)
@@ -1082,6 +1102,22 @@ def mark_static(
             if thickness[i] <= 0.0:
                 static[i] = 0
                 continue
+            slow = _slow(i, u, v, terrain, static_friction, dt)
+            resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
+            stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
+            rest = (RESTING if resting else 0) | (STOPPED if stopped else 0)
+            if not (resting and _eligible(i, u, v, terrain, static_friction, dt, previous)):
+                # Not static: only the flags of the faces above it are needed.
+                flags_x = _face_flags(
+                    i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x,
+                    face_nu_x, static_friction, wb,
+                )  # fmt: skip
+                flags_y = _face_flags(
+                    i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y,
+                    face_nu_y, static_friction, wb,
+                )  # fmt: skip
+                static[i] = rest | flags_x | (flags_y << Y_FLAGS)
+                continue
             columns = k_rest.shape[1]
             j = _ZERO if columns == 1 else i
             k_low = k_rest[0, j] if columns else kx[i]
@@ -1099,15 +1135,8 @@ def mark_static(
                 previous, wb,
             )  # fmt: skip
             holds = math.hypot(a_x, a_y) <= static_friction[i] * terrain[NORMAL_GRAVITY, i]
-            slow = _slow(i, u, v, terrain, static_friction, dt)
-            resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
-            eligible = _eligible(i, u, v, terrain, static_friction, dt, previous)
-            is_static = resting & eligible & holds & (not yields_x) & (not yields_y)
-            stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
-            static[i] = (
-                (STATIC if is_static else 0) | (RESTING if resting else 0)
-                | (STOPPED if stopped else 0) | flags_x | (flags_y << Y_FLAGS)
-            )  # fmt: skip
+            is_static = holds & (not yields_x) & (not yields_y)
+            static[i] = (STATIC if is_static else 0) | rest | flags_x | (flags_y << Y_FLAGS)
             count += is_static
     return count
 
