@@ -948,15 +948,12 @@ def _face_flags(i, stride, spacing, thickness, k_coef, terrain, gravity_row, bed
 
 
 @nb.njit(inline="always", **_JIT)
-def _eligible(j, u, v, terrain, static_friction, dt, previous):
-    """True if material at rest at node ``j`` may be held: it was static in the
-    ``previous`` flags, or it has come to rest since (it was not at rest
-    then). A cell at rest that the previous flags did not hold stays
+def _eligible(slow, flags):
+    """True if material at rest may be held: it was static in the ``flags`` of
+    the previous pass, or it has come to rest since (``slow`` now, not at
+    rest then). A cell at rest that the previous flags did not hold stays
     unheld until it moves again (see :func:`mark_static`)."""
-    flags = previous[j]
-    was_static = (flags & STATIC) != 0
-    new_at_rest = _slow(j, u, v, terrain, static_friction, dt) & ((flags & RESTING) == 0)
-    return was_static | new_at_rest
+    return ((flags & STATIC) != 0) | (slow & ((flags & RESTING) == 0))
 
 
 @nb.njit(inline="always", **_JIT)
@@ -971,14 +968,14 @@ def _supports(j, ahead, thickness, u, v, normal, terrain, static_friction, film,
     propped up by a neighbour that is not held.
     """
     into = (normal[j] < 0.0) if ahead else (normal[j] > 0.0)
-    held = _eligible(j, u, v, terrain, static_friction, dt, previous)
+    held = _eligible(_slow(j, u, v, terrain, static_friction, dt), previous[j])
     return (thickness[j] <= film) | into | held
 
 
 @nb.njit(inline="always", **_JIT)
 def _axis_drive(
     i, stride, spacing, thickness, u, v, normal, k_coef, kind, terrain, gravity_row, bed,
-    face_gravity, face_nu, static_friction, k_low, k_high, film, dt, previous, wb,
+    face_gravity, face_nu, static_friction, k_rest, film, dt, previous, wb,
 ):  # fmt: skip
     """Along one axis: whether material at rest at ``i`` yields across a face, the
     least driving acceleration of the cell along the axis (m/s^2), and the
@@ -987,7 +984,8 @@ def _axis_drive(
     ``normal`` is the velocity along the axis. Beside a neighbour that
     supports it (see :func:`_supports`), material at rest may take any
     earth-pressure coefficient between the closure's limits at rest,
-    ``k_low`` and ``k_high`` (a statically admissible lateral stress: the
+    ``k_low`` and ``k_high`` from ``k_rest`` (see :func:`mark_static`; with
+    no columns, ``k_coef[i]``), a statically admissible lateral stress (the
     active and passive limits of a Mohr-Coulomb material), the same on both
     sides of the face; beside one that does not, any coefficient from the
     lower limit up to the closure's face coefficient: material can always
@@ -1007,6 +1005,10 @@ def _axis_drive(
     closure's coefficients on both sides: where one side is held, whether
     the other pushes into it (see :func:`_face_flux`).
     """
+    columns = k_rest.shape[1]
+    j = _ZERO if columns == 1 else i
+    k_low = k_rest[0, j] if columns else k_coef[i]
+    k_high = k_rest[1, j] if columns else k_coef[i]
     low = i - stride
     high = i + stride
     p_i, p_high, g_high, mass_high = _face_drive(
@@ -1106,7 +1108,7 @@ def mark_static(
             resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
             stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
             rest = (RESTING if resting else 0) | (STOPPED if stopped else 0)
-            if not (resting and _eligible(i, u, v, terrain, static_friction, dt, previous)):
+            if not (resting and _eligible(slow, previous[i])):
                 # Not static: only the flags of the faces above it are needed.
                 flags_x = _face_flags(
                     i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x,
@@ -1118,21 +1120,13 @@ def mark_static(
                 )  # fmt: skip
                 static[i] = rest | flags_x | (flags_y << Y_FLAGS)
                 continue
-            columns = k_rest.shape[1]
-            j = _ZERO if columns == 1 else i
-            k_low = k_rest[0, j] if columns else kx[i]
-            k_high = k_rest[1, j] if columns else kx[i]
             yields_x, a_x, flags_x = _axis_drive(
                 i, _ONE, dx, thickness, u, v, u, kx, kind, terrain, GRAVITY_X, bed,
-                face_gravity_x, face_nu_x, static_friction, k_low, k_high, film, dt,
-                previous, wb,
+                face_gravity_x, face_nu_x, static_friction, k_rest, film, dt, previous, wb,
             )  # fmt: skip
-            k_low = k_rest[0, j] if columns else ky[i]
-            k_high = k_rest[1, j] if columns else ky[i]
             yields_y, a_y, flags_y = _axis_drive(
                 i, nc, dy, thickness, u, v, v, ky, kind, terrain, GRAVITY_Y, bed,
-                face_gravity_y, face_nu_y, static_friction, k_low, k_high, film, dt,
-                previous, wb,
+                face_gravity_y, face_nu_y, static_friction, k_rest, film, dt, previous, wb,
             )  # fmt: skip
             holds = math.hypot(a_x, a_y) <= static_friction[i] * terrain[NORMAL_GRAVITY, i]
             is_static = holds & (not yields_x) & (not yields_y)
