@@ -36,8 +36,9 @@ def build_case(rheology):
     depth[(np.hypot(x - 200.0, y - 80.0) < 40.0) & (grid.status_at_node == 0)] = 3.0
     grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
     flow = ShallowGranularFlow(
-        grid, rheology=rheology, basal_friction_angle=22.0, internal_friction_angle=32.0
-    )
+        grid, rheology=rheology, basal_friction_angle=22.0,
+        **({} if rheology == "hydraulic" else {"internal_friction_angle": 32.0}),
+    )  # fmt: skip
     return grid, flow
 
 

@@ -1,8 +1,7 @@
 """Depth-averaged granular avalanches, landslides and debris flows for Landlab."""
 
-from importlib.metadata import PackageNotFoundError
-from importlib.metadata import version
-
+# First: installs the cache key of the kernels before any is compiled or loaded.
+from . import _kernel_cache  # noqa: F401
 from .component import ShallowGranularFlow
 from .io import Recorder
 from .io import dataset_to_grid
@@ -24,11 +23,7 @@ from .rheology import PouliquenForterre
 from .rheology import SavageHutter
 from .rheology import Voellmy
 from .solver import NumericalInstabilityError
-
-try:
-    __version__ = version("landlab-granularflow")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0+unknown"
+from .version import __version__  # noqa: F401  (the package's version)
 
 __all__ = [
     "BasalFriction",

@@ -27,8 +27,8 @@ from .solver import NumericalInstabilityError
 
 #: Exit status for a run that broke down numerically.
 FAILED = 1
-#: Exit status for input the command cannot run.
-BAD_INPUT = 2
+#: Exit status for input the command cannot run (defined with the runner's errors).
+BAD_INPUT = runner.BAD_INPUT
 
 _RUN_HELP = """\
 The NetCDF file in the output folder is written frame by frame: at any

@@ -21,8 +21,6 @@ from . import terrain as _terrain
 from .exchange import count_differences
 from .exchange import count_state_differences
 from .exchange import write_state
-from .rheology._validate import angle_in_degrees
-from .rheology._validate import positive
 from .solver import ACTIVE
 from .solver import LOOPED
 from .solver import WALL
@@ -30,6 +28,8 @@ from .solver import FiniteVolumeSolver
 from .solver import HazardPeaks
 from .solver import NumericalInstabilityError
 from .solver.region import every_node
+from .validate import angle_in_degrees
+from .validate import positive
 
 #: Default film thickness as a fraction of the thickest release (dem_metric 3.2).
 FILM_FRACTION = 5e-4
@@ -242,9 +242,9 @@ class ShallowGranularFlow(Component):
         *,
         rheology="savage_hutter",
         basal_friction="coulomb",
-        basal_friction_angle=20.0,
-        internal_friction_angle=30.0,
-        voellmy_xi=1000.0,
+        basal_friction_angle=None,
+        internal_friction_angle=None,
+        voellmy_xi=None,
         reference_slope=None,
         density=2000.0,
         cfl=0.4,
@@ -278,12 +278,19 @@ class ShallowGranularFlow(Component):
             pass an instance for other materials.
         basal_friction_angle : float or array_like, optional
             Bed friction angle delta, degrees; Coulomb and Voellmy
-            ``mu = tan(delta)``. One value per node gives a friction map.
+            ``mu = tan(delta)``, and the basal angle of the Savage-Hutter and
+            Hungr closures. One value per node gives a friction map. Default:
+            the laws' own, 20 degrees.
         internal_friction_angle : float, optional
-            Internal friction angle phi, degrees (Savage-Hutter, Hungr).
+            Internal friction angle phi, degrees (Savage-Hutter, Hungr);
+            default 30.
         voellmy_xi : float or array_like, optional
             Voellmy's turbulence coefficient xi, m/s^2 (one value per node
-            gives a map).
+            gives a map); default 1000.
+
+        A law parameter that neither selected law takes (an angle for the
+        Pouliquen-Forterre law, say, or any of them with both laws given as
+        instances) is an error, not silently left out.
         reference_slope : float or None, optional
             Inclination of the reference plane, degrees. ``None`` (default)
             runs on the DEM itself.
@@ -357,18 +364,34 @@ class ShallowGranularFlow(Component):
         if self._dtype not in (np.float64, np.float32):
             raise ValueError(f"dtype must be 'float64' or 'float32' (got {dtype!r})")
 
-        parameters = {
-            "basal_friction_angle": basal_friction_angle,
-            "internal_friction_angle": internal_friction_angle,
-            "voellmy_xi": voellmy_xi,
-            "gravity": self._gravity,
+        given = {
+            name: value
+            for name, value in (
+                ("basal_friction_angle", basal_friction_angle),
+                ("internal_friction_angle", internal_friction_angle),
+                ("voellmy_xi", voellmy_xi),
+            )
+            if value is not None
         }
+        parameters = {**given, "gravity": self._gravity}
         self._earth_pressure = _rheology.build(
             rheology, _rheology.EarthPressure, "rheology", **parameters
         )
         self._basal = _rheology.build(
             basal_friction, _rheology.BasalFriction, "basal_friction", **parameters
         )
+        unused = set(given)
+        for choice, base in (
+            (rheology, _rheology.EarthPressure),
+            (basal_friction, _rheology.BasalFriction),
+        ):
+            unused -= _rheology.keywords_of(choice, base)
+        if unused:
+            raise ValueError(
+                f"{', '.join(sorted(unused))}: not a parameter of rheology "
+                f"{_law_name(rheology)} or basal_friction {_law_name(basal_friction)}; "
+                "leave it out, or choose laws that take it"
+            )
 
         had_arrival = grid.has_field("granular_flow__arrival_time", at="node")
         self.initialize_output_fields()
@@ -788,6 +811,11 @@ class ShallowGranularFlow(Component):
         write_state(touched, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v)
         self._store_everything = False
         self._synced = True
+
+
+def _law_name(choice):
+    """A law as the user chose it: its name, or the class of the instance given."""
+    return repr(choice) if isinstance(choice, str) else f"{type(choice).__name__}(...)"
 
 
 def _check_at_nodes(values, valid, name, requirement):

@@ -188,6 +188,7 @@ from .io.netcdf import HAZARD_VARIABLES
 from .io.netcdf import Recorder
 from .io.netcdf import read_run
 from .io.netcdf import write_run
+from .version import __version__
 
 #: Maps each member returns, (y, x): the hazard maps and the final deposit.
 MEMBER_MAPS = (*HAZARD_VARIABLES, "final_depth")
@@ -1155,8 +1156,6 @@ def _parameter_coordinates(ensemble):
 
 
 def _global_attrs(ensemble, base, n_failed):
-    from . import __version__
-
     per_run = {"recording_start_time", "elapsed_time", "output_interval", "released_volume",
                "final_volume", "outflow_volume", "attribute_units", "history", "title"}  # fmt: skip
     attrs = {key: value for key, value in base.attrs.items() if key not in per_run}
@@ -1697,11 +1696,9 @@ def ensemble_cli(args):
     """Run ``granularflow ensemble`` with parsed arguments; returns the exit status.
 
     0 when at least one member succeeded (failures are listed), 1 when all
-    failed, :data:`landlab_granularflow.cli.BAD_INPUT` (2) for input that
+    failed, :data:`landlab_granularflow.runner.BAD_INPUT` (2) for input that
     cannot run, with one line ``granularflow: error: ...``.
     """
-    from .cli import BAD_INPUT
-
     overrides = {} if args.duration is None else {"duration": args.duration}
     progress = None if args.quiet else MemberProgress()
     output = args.output or args.config.parent / f"{args.config.stem}-ensemble"
@@ -1728,7 +1725,7 @@ def ensemble_cli(args):
             files += save_exceedance_maps(ds, output)
     except (ValueError, OSError, ImportError) as error:
         print(f"granularflow: error: {error}", file=sys.stderr)
-        return BAD_INPUT
+        return runner.BAD_INPUT
     for line in format_ensemble_summary(ds, time.perf_counter() - start):
         print(line)
     for path in files:

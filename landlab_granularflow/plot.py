@@ -24,8 +24,8 @@ from matplotlib.colors import Normalize
 from matplotlib.colors import TwoSlopeNorm
 
 from .io.netcdf import FIELD_PREFIX
-from .io.netcdf import _field_attrs
-from .io.netcdf import _frame_index
+from .io.netcdf import field_attributes
+from .io.netcdf import frame_index
 
 #: Variables whose own value decides where a map is dry; the others use ``max_depth``.
 DEPTH_VARIABLES = ("depth", "final_depth")
@@ -404,7 +404,7 @@ def _dataset_map(ds, variable, time):
         raise ValueError(f"the dataset has no variable {variable!r}; maps: {maps}")
     array = ds[variable]
     if "time" in array.dims:
-        array = array.isel(time=_frame_index(ds, time))
+        array = array.isel(time=frame_index(ds, time))
     if set(array.dims) != {"y", "x"}:
         raise ValueError(f"{variable!r} is not a map on (y, x) (dimensions {array.dims})")
     return array.transpose("y", "x").values.astype(float), array.attrs
@@ -418,7 +418,7 @@ def _grid_map(grid, variable):
             f"the grid has no field for {variable!r}; fields: {sorted(grid.at_node.keys())}"
         )
     values = np.asarray(grid.at_node[field], dtype=float).reshape(grid.shape)
-    return values, _field_attrs(grid, field)
+    return values, field_attributes(grid, field)
 
 
 def _distance_along(ds, direction):

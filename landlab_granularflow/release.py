@@ -65,7 +65,7 @@ from .io.vector import crs_of
 from .io.vector import features_of
 from .io.vector import geometries_of
 from .io.vector import read_vector_file
-from .rheology._validate import angle_in_degrees
+from .validate import angle_in_degrees
 
 #: The values ``thickness_is`` accepts.
 THICKNESS_CONVENTIONS = ("bed_normal", "vertical")

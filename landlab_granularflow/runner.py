@@ -153,6 +153,10 @@ _SECTIONS = {
 }  # fmt: skip
 
 
+#: Exit status of the command line for input it cannot run.
+BAD_INPUT = 2
+
+
 class ConfigError(ValueError):
     """A configuration file that cannot be run; the message names the entry."""
 

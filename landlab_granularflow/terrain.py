@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from landlab import NodeStatus
 
-from .solver import _kernels as kernels
+from .solver import kernels
 from .solver.scheme import looped_partners
 from .solver.scheme import node_table
 
@@ -46,7 +46,9 @@ class Terrain:
         :mod:`landlab_granularflow.solver._kernels`: driving gravity per unit
         thickness before projection (m/s^2), inverse metric, metric-term
         direction ``c^2 s``, bed Hessian (1/m), normal gravity (m/s^2),
-        cosine of the bed slope, and bed slope ``s = grad b``. A
+        cosine of the bed slope, and the bed slope that 3-D speeds are
+        measured with (``grad b``, no steeper than a node's gentler facet, see
+        :func:`_speed_slope`). A
         :func:`~landlab_granularflow.solver.scheme.node_table`: the first
         ``n_nodes`` entries of a row are the nodes' (:attr:`rows`), the
         others padding.
@@ -119,18 +121,44 @@ def _padded(values, usable):
     return out
 
 
-def _first_derivative(padded, axis, spacing):
-    """Central difference, one-sided where a neighbour is NaN, else 0."""
+def _neighbours(padded, axis):
+    """Views of each node's low neighbour, itself and its high neighbour along ``axis``."""
     inner = padded[1:-1, 1:-1]
     if axis == 1:
-        low, high = padded[1:-1, :-2], padded[1:-1, 2:]
-    else:
-        low, high = padded[:-2, 1:-1], padded[2:, 1:-1]
+        return padded[1:-1, :-2], inner, padded[1:-1, 2:]
+    return padded[:-2, 1:-1], inner, padded[2:, 1:-1]
+
+
+def _first_derivative(padded, axis, spacing):
+    """Central difference, one-sided where a neighbour is NaN, else 0."""
+    low, inner, high = _neighbours(padded, axis)
     central = (high - low) / (2.0 * spacing)
     forward = (high - inner) / spacing
     backward = (inner - low) / spacing
     out = np.where(np.isnan(central), np.where(np.isnan(forward), backward, forward), central)
     return np.nan_to_num(out, nan=0.0)
+
+
+def _speed_slope(central, padded, axis, spacing):
+    """Slope along ``axis`` that the 3-D speed of a node is measured with.
+
+    The central difference ``central`` (:func:`_first_derivative` along
+    ``axis``, computed once by the caller), but no steeper than the gentler
+    of the node's two facets (the one-sided differences) where both fall the
+    same way. At
+    a break of slope steeper than the cell, such as the edge or the foot of
+    a rock step, the central difference averages a steep face and a bench;
+    the material of the node lies on one of them, and moving as fast as the
+    bench lets it, would be given by the central slope the vertical speed of
+    a face it is not on. On a plane the three differences agree.
+    """
+    low, inner, high = _neighbours(padded, axis)
+    forward = (high - inner) / spacing
+    backward = (inner - low) / spacing
+    gentler = np.minimum(np.abs(forward), np.abs(backward))
+    same_way = forward * backward > 0.0
+    clipped = np.sign(central) * np.minimum(np.abs(central), gentler)
+    return np.where(same_way, clipped, central)
 
 
 def _second_derivatives(padded, dx, dy):
@@ -202,8 +230,8 @@ def dem_terrain(elevation, kind, dx, dy, gravity):
         kernels.HESSIAN_YY: b_yy,
         kernels.NORMAL_GRAVITY: gravity * np.sqrt(cos2),
         kernels.COSINE: np.sqrt(cos2),
-        kernels.SLOPE_X: s_x,
-        kernels.SLOPE_Y: s_y,
+        kernels.SLOPE_X: _speed_slope(s_x, padded, 1, dx),
+        kernels.SLOPE_Y: _speed_slope(s_y, padded, 0, dy),
     }
     for row, values in rows.items():
         table[row] = values.ravel()

@@ -4,6 +4,9 @@ import numpy as np
 from landlab import NodeStatus
 from landlab import RasterModelGrid
 
+from landlab_granularflow.rheology import EarthPressure
+from landlab_granularflow.rheology import keywords_of
+
 G = 9.81
 
 
@@ -77,3 +80,14 @@ def periodic_channel(n_cols, dx, rows=3):
     grid.add_zeros("topographic__elevation", at="node")
     grid.add_zeros("granular_flow__depth", at="node")
     return grid
+
+
+def closure(rheology, internal_friction_angle):
+    """Keywords selecting ``rheology``, with the internal friction angle if it takes one.
+
+    The component refuses a parameter that none of its laws takes; cases run
+    with every closure give the angle to those that have one.
+    """
+    takes = "internal_friction_angle" in keywords_of(rheology, EarthPressure)
+    angle = {"internal_friction_angle": internal_friction_angle} if takes else {}
+    return {"rheology": rheology, **angle}

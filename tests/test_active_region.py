@@ -8,6 +8,7 @@ from landlab import RasterModelGrid
 from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow.demo import slope_to_flat
 
+from .helpers import closure
 from .helpers import periodic_channel
 
 STATE = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
@@ -32,9 +33,8 @@ def slope_case(active_region, rheology="savage_hutter"):
     friction = np.where(np.abs(x - 80.0) < 10.0, 12.0, 22.0)
     flow = ShallowGranularFlow(
         grid,
-        rheology=rheology,
+        **closure(rheology, 30.0),
         basal_friction_angle=friction,
-        internal_friction_angle=30.0,
         active_region=active_region,
     )
     return grid, flow

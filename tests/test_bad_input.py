@@ -178,6 +178,15 @@ MODEL = "basal_friction_angle = 20.0"
         ([(MODEL, f"{MODEL}\nreference_slope = 95.0")],
          "reference_slope must be an angle in degrees in [0, 90) (got 95.0)"),
         ([(MODEL, f"{MODEL}\ndensity = -5.0")], "density must be a positive number (got -5.0)"),
+        # a law parameter that neither law takes, a misspelt one in a law's table
+        ([('rheology = "savage_hutter"', 'rheology = "hydraulic"'),
+          (MODEL, f'{MODEL}\nbasal_friction = "pouliquen_forterre"')],
+         "basal_friction_angle: not a parameter of rheology 'hydraulic' or basal_friction "
+         "'pouliquen_forterre'"),
+        ([(MODEL, f"{MODEL}\nvoellmy_xi = 500.0")],
+         "voellmy_xi: not a parameter of rheology 'savage_hutter' or basal_friction 'coulomb'"),
+        ([('rheology = "savage_hutter"', 'rheology = {name = "hungr", loading_stran = 0.1}')],
+         "unexpected keyword argument 'loading_stran'"),
     ],
 )  # fmt: skip
 def test_a_bad_configuration_is_named(config, capsys, replacements, message):
@@ -293,6 +302,27 @@ def test_missing_elevation_is_named_with_where_it_belongs(at):
     with pytest.raises(FieldError, match="missing required input field: topographic__elevation "
                                          "at node"):  # fmt: skip
         ShallowGranularFlow(grid)
+
+
+@pytest.mark.parametrize(
+    "keywords, named",
+    [
+        ({"rheology": "hydraulic", "basal_friction": "pouliquen_forterre",
+          "basal_friction_angle": 30.0}, "basal_friction_angle"),
+        ({"rheology": "hydraulic", "internal_friction_angle": 35.0}, "internal_friction_angle"),
+        ({"basal_friction": "coulomb", "voellmy_xi": 500.0}, "voellmy_xi"),
+        ({"rheology": "hydraulic", "basal_friction": "mu_i", "voellmy_xi": 500.0,
+          "basal_friction_angle": 25.0}, "basal_friction_angle, voellmy_xi"),
+    ],
+)  # fmt: skip
+def test_a_law_parameter_no_law_takes_is_named(keywords, named):
+    with pytest.raises(ValueError, match=f"^{named}: not a parameter of rheology"):
+        ShallowGranularFlow(flat_grid(), **keywords)
+
+
+def test_a_misspelt_keyword_is_named():
+    with pytest.raises(TypeError, match="basal_fricton_angle"):
+        ShallowGranularFlow(flat_grid(), basal_fricton_angle=25.0)
 
 
 @pytest.mark.parametrize("density", [0.0, -2000.0, math.nan, math.inf])

@@ -63,8 +63,10 @@ def test_landslide_dam_impounds_a_lake():
     # The lake lies on the valley floor upstream of the dam, at most as deep
     # as the dam is high, and the outlet still drains the whole catchment; a
     # pond may fill a hollow of the hummocky deposit itself (one node of 106
-    # measured).
+    # downstream of the crest, three on its flanks, measured).
     assert np.count_nonzero(x[lake] < x[crest] - SPACING) <= 0.05 * np.count_nonzero(lake)
-    assert np.all(np.abs(y[lake] - VALLEY_AXIS) <= 2 * SPACING)
+    impounded = lake & (deposit == 0.0)
+    assert np.count_nonzero(impounded) >= 20
+    assert np.all(np.abs(y[impounded] - VALLEY_AXIS) <= 2 * SPACING)
     assert 0.5 < grid.at_node["depression__depth"].max() <= deposit.max()
     assert grid.at_node["drainage_area"][outlet] == pytest.approx(catchment, rel=1e-12)

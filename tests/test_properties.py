@@ -28,6 +28,7 @@ from landlab import RasterModelGrid
 
 from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import ShallowGranularFlow
+from tests.helpers import closure
 
 SHAPE = (12, 16)
 SPACING = 5.0
@@ -80,9 +81,9 @@ def releases(draw):
 def models(draw):
     """Keywords of the component: a rheology and friction angles delta <= phi."""
     internal = draw(between(20.0, 40.0))
+    rheology = draw(st.sampled_from(["hydraulic", "savage_hutter", "hungr", "mu_i"]))
     return {
-        "rheology": draw(st.sampled_from(["hydraulic", "savage_hutter", "hungr", "mu_i"])),
-        "internal_friction_angle": internal,
+        **closure(rheology, internal),
         "basal_friction_angle": internal * draw(between(0.2, 1.0)),
     }
 

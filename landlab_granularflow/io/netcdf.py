@@ -79,6 +79,7 @@ import xarray as xr
 from landlab import RasterModelGrid
 
 from ..component import ShallowGranularFlow
+from ..version import __version__
 from .georeference import georeference_of
 from .georeference import names_geographic_crs
 from .georeference import set_crs
@@ -377,7 +378,7 @@ class Recorder:
             variable_name(field): (
                 ("time", "y", "x"),
                 np.stack(self._frames[field]),
-                {**_field_attrs(grid, field), **mapping},
+                {**field_attributes(grid, field), **mapping},
             )
             for field in self._fields
         }
@@ -508,7 +509,6 @@ class Recorder:
             flow.run_one_step(target - flow.elapsed_time)
 
     def _global_attrs(self):
-        from .. import __version__
 
         flow = self._flow
         grid = flow.grid
@@ -605,7 +605,7 @@ def _check_same_run(ds, flow, where):
 # -- variables ----------------------------------------------------------------
 
 
-def _field_attrs(grid, field):
+def field_attributes(grid, field):
     """``units``, ``long_name`` and ``landlab_field`` of a field on the grid."""
     info = ShallowGranularFlow._info.get(field)
     units = grid.at_node.units.get(field) if field in grid.at_node else None
@@ -625,7 +625,7 @@ def _map_variables(grid, mapping):
         return grid.at_node[field].reshape(grid.shape).copy()
 
     dims = ("y", "x")
-    elevation_attrs = {**_field_attrs(grid, _ELEVATION), "standard_name": "surface_altitude"}
+    elevation_attrs = {**field_attributes(grid, _ELEVATION), "standard_name": "surface_altitude"}
     status_attrs = {
         "long_name": "Landlab node status",
         "units": "1",
@@ -638,7 +638,7 @@ def _map_variables(grid, mapping):
                         {**status_attrs, **mapping}),
     }  # fmt: skip
     for name, field in HAZARD_VARIABLES.items():
-        variables[name] = (dims, as_map(field), {**_field_attrs(grid, field), **mapping})
+        variables[name] = (dims, as_map(field), {**field_attributes(grid, field), **mapping})
     variables["arrival_time"][2]["comment"] = "NaN where the flow never arrived"
     variables["final_depth"] = (
         dims,
@@ -914,7 +914,7 @@ def dataset_to_grid(ds, time=-1):
     True
     """
     grid = _empty_grid(ds)
-    index = _frame_index(ds, time)
+    index = frame_index(ds, time)
     if "node_status" in ds:
         grid.status_at_node = ds["node_status"].transpose("y", "x").values.ravel().astype(np.uint8)
     for variable in ds.data_vars.values():
@@ -948,7 +948,12 @@ def _empty_grid(ds):
     return grid
 
 
-def _frame_index(ds, time):
+def frame_index(ds, time):
+    """Index of the frame of ``ds`` that ``time`` names: a frame number, or a time in s.
+
+    Raises ``ValueError`` for a time that is not a number or a frame the file
+    does not hold.
+    """
     n_frames = ds.sizes.get("time", 0)
     if isinstance(time, (bool, np.bool_)) or not isinstance(time, (int, np.integer, float)):
         raise ValueError(f"time must be an integer frame or a float time in s (got {time!r})")

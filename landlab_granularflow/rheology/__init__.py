@@ -2,8 +2,9 @@
 
 Strings select a class by its registered name; the component's keywords are
 passed to the class's constructor where it accepts them, so scripts can say
-``rheology="savage_hutter", internal_friction_angle=35.0``. Instances can be
-passed instead of strings.
+``rheology="savage_hutter", internal_friction_angle=35.0``, and a keyword
+that neither selected class accepts is an error (see :func:`keywords_of`).
+Instances can be passed instead of strings.
 """
 
 import inspect
@@ -33,9 +34,28 @@ __all__ = [
     "SavageHutter",
     "Voellmy",
     "build",
+    "keywords_of",
     "mu_i_coefficient_range",
     "savage_hutter_coefficients",
 ]
+
+
+def keywords_of(choice, base):
+    """Names of the keywords that selecting ``choice`` by name can pass on.
+
+    The parameters of the registered class's constructor; none for a ready
+    ``base`` instance or an unknown name (which :func:`build` reports).
+
+    Examples
+    --------
+    >>> sorted(keywords_of("voellmy", BasalFriction))
+    ['basal_friction_angle', 'gravity', 'voellmy_xi']
+    >>> keywords_of(Coulomb(), BasalFriction)
+    set()
+    """
+    if not isinstance(choice, str) or choice not in base.registry:
+        return set()
+    return set(inspect.signature(base.registry[choice]).parameters)
 
 
 def build(choice, base, what, **parameters):
@@ -72,5 +92,5 @@ def build(choice, base, what, **parameters):
             f"unknown {what} {choice!r}; choose one of {sorted(base.registry)} "
             f"or pass a {base.__name__} instance"
         ) from None
-    accepted = inspect.signature(cls).parameters
+    accepted = keywords_of(choice, base)
     return cls(**{k: v for k, v in parameters.items() if k in accepted})

@@ -34,8 +34,8 @@ import numba as nb
 import numpy as np
 
 from ..solver.region import segment_bounds
+from ..validate import angle_in_degrees
 from ._selectable import Selectable
-from ._validate import angle_in_degrees
 
 _JIT = {"cache": True, "nogil": True}
 _PAR = {"cache": True, "nogil": True, "parallel": True}

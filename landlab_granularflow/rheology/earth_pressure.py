@@ -14,10 +14,10 @@ import numpy as np
 
 from ..solver.region import fill_segments
 from ..solver.region import segment_bounds
+from ..validate import angle_in_degrees
+from ..validate import positive
 from ._selectable import Selectable
 from ._tanh import tanh
-from ._validate import angle_in_degrees
-from ._validate import positive
 
 
 class EarthPressure(Selectable):
@@ -301,12 +301,12 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     @property
     def active_coefficient(self):
         """``K_x`` in extension (scalar or array)."""
-        return _scalar_if_single(self._table[0])
+        return scalar_if_single(self._table[0])
 
     @property
     def passive_coefficient(self):
         """``K_x`` in compression (scalar or array)."""
-        return _scalar_if_single(self._table[1])
+        return scalar_if_single(self._table[1])
 
     def coefficients(self, gradients, kx, ky, segments):
         _savage_hutter_kernel(
@@ -327,14 +327,15 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     def parameters(self):
         return {
             "internal_friction_angle": self._phi,
-            "basal_friction_angle": _scalar_if_single(self._delta),
+            "basal_friction_angle": scalar_if_single(self._delta),
             "switch": self._switch,
             "strain_rate_scale": self._rate,
-            "rest_coefficient": _scalar_if_single(self._rest),
+            "rest_coefficient": scalar_if_single(self._rest),
         }
 
 
-def _scalar_if_single(values):
+def scalar_if_single(values):
+    """``values`` as a float if they hold one value, else as a float array."""
     values = np.asarray(values, dtype=float)
     return float(values.ravel()[0]) if values.size == 1 else values
 

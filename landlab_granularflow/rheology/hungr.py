@@ -25,11 +25,11 @@ import numba as nb
 import numpy as np
 
 from ..solver.region import segment_bounds
-from ._validate import positive
+from ..validate import positive
 from .earth_pressure import EarthPressure
-from .earth_pressure import _scalar_if_single
 from .earth_pressure import friction_angles
 from .earth_pressure import savage_hutter_coefficients
+from .earth_pressure import scalar_if_single
 
 
 class Hungr(EarthPressure, name="hungr"):
@@ -90,12 +90,12 @@ class Hungr(EarthPressure, name="hungr"):
     @property
     def active_coefficient(self):
         """``K_a``, the lower limit (scalar or array)."""
-        return _scalar_if_single(self._limits[0])
+        return scalar_if_single(self._limits[0])
 
     @property
     def passive_coefficient(self):
         """``K_p``, the upper limit (scalar or array)."""
-        return _scalar_if_single(self._limits[1])
+        return scalar_if_single(self._limits[1])
 
     def coefficients(self, gradients, kx, ky, segments):
         """Nothing to do: K is the carried state, see :meth:`evolve`."""
@@ -112,7 +112,7 @@ class Hungr(EarthPressure, name="hungr"):
     def parameters(self):
         return {
             "internal_friction_angle": self._phi,
-            "basal_friction_angle": _scalar_if_single(self._delta),
+            "basal_friction_angle": scalar_if_single(self._delta),
             "loading_strain": self._loading,
             "unloading_strain": self._unloading,
         }

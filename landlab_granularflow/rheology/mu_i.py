@@ -29,7 +29,7 @@ import numba as nb
 import numpy as np
 
 from ..solver.region import segment_bounds
-from ._validate import positive
+from ..validate import positive
 from .earth_pressure import EarthPressure
 
 #: Largest friction coefficient that keeps ``p_xx``, ``p_yy`` and ``p_zz``

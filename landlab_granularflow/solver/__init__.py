@@ -1,5 +1,11 @@
-"""The finite-volume solver; it knows nothing of Landlab."""
+"""The finite-volume solver; it knows nothing of Landlab.
 
+``kernels`` is public for the constants it defines (node kinds, the rows of
+the terrain table that :mod:`landlab_granularflow.terrain` fills); its
+functions are the solver's own.
+"""
+
+from . import _kernels as kernels
 from ._kernels import ACTIVE
 from ._kernels import LOOPED
 from ._kernels import OPEN
@@ -16,4 +22,5 @@ __all__ = [
     "FiniteVolumeSolver",
     "HazardPeaks",
     "NumericalInstabilityError",
+    "kernels",
 ]

@@ -474,6 +474,57 @@ def _row_max(fluxes, band, slot, lo, hi):
 
 
 @nb.njit(inline="always", **_JIT)
+def _metric_fit(kappa, metric_x, metric_y, u, v, dx, dy, h, inflow):
+    """Factor of the metric term where the bed breaks within a cell.
+
+    The metric term ``-kappa c^2 s`` turns the velocity of material that
+    follows a bend of the bed: along a path it changes the horizontal speed
+    at the relative rate ``lambda`` per metre (``lambda = a.u / |u|^3`` for
+    its acceleration ``a``). Across one cell, of length ``l = |u| / (|u_x| /
+    dx + |u_y| / dy)`` along the flow (the distance over which the upwind
+    fluxes of both axes replace its content), it turns it by ``x = lambda
+    l``. Where the bed is smooth ``x`` is small and the term stands. Where
+    the slope changes within a cell by as much as the slope itself, as at
+    the edge and the foot of the rock steps and cliffs of a DEM, the flow
+    does not follow the bed: it leaves a convex edge keeping its horizontal
+    speed, and at a concave foot it strikes the bench below and loses its
+    speed normal to it; it keeps, in both cases, about the horizontal speed
+    it had, as without the term. As a cell-centred source the term would
+    also turn the flow there without bound: in steady flow through the cell
+    it multiplies the speed by ``1 / (1 - x)``, which has no limit as ``x``
+    nears 1 (a thin layer at the foot of a 15 m step reached 1,000 m/s).
+    The factor ``d = exp(-x^2)`` keeps the term where the bed bends little
+    within a cell (it changes it by ``x^2``, at second order in the
+    spacing) and removes it where the bed breaks; ``|x| d`` never exceeds
+    0.43.
+
+    The explicit source is not symmetric: a convex cell multiplies the
+    speed of steady flow by ``1 / (1 + |x| d)``, a concave one by ``1 / (1
+    - x d)``, so that the edge and the foot of a step, whose bends are
+    equal and opposite, would together speed the flow up by ``1 / (1 -
+    (x d)^2)`` and a flight of steps would make energy at each. Where the
+    term speeds the flow up it is therefore scaled by ``1 / (1 + x d)``
+    too, which makes that cell's factor ``1 + x d``, the inverse of the
+    convex one (a first-order change where the bed is smooth).
+
+    A concave cell, moreover, turns only the material that arrives: a cell
+    that drains has turned its content already, and a source that kept
+    turning it would drive its speed as ``du/dt ~ u^2`` to infinity in
+    finite time. The factor is therefore also at most the cell's
+    ``inflow`` (m/s: the volume that enters per unit area and time) over
+    the rate ``h (|u_x| / dx + |u_y| / dy)`` at which the outflow replaces
+    its content, which is 1 in steady flow.
+    """
+    crossing = abs(u) / dx + abs(v) / dy
+    along = -kappa * (metric_x * u + metric_y * v)
+    rate = (u * u + v * v) * crossing
+    x = along / rate if rate > 0.0 else 0.0
+    fit = math.exp(-x * x)
+    arriving = min(inflow / (h * crossing), 1.0) if h * crossing > 0.0 else 1.0
+    return fit * arriving / (1.0 + x * fit) if x > 0.0 else fit
+
+
+@nb.njit(inline="always", **_JIT)
 def _rates_of_row(
     band, row, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, slopes, y_slot, fluxes,
     south_slot, north_slot, film, centripetal, seed_form, wb, predicted, lo, hi,
@@ -541,10 +592,19 @@ def _rates_of_row(
             terrain[INVERSE_METRIC_XY, i] * force_x
             + terrain[INVERSE_METRIC_YY, i] * force_y
         )
-        # The metric term keeps wet material on the bed.
+        # The metric term keeps wet material on the bed, fitted to the cell
+        # (see _metric_fit).
         wet = h > film
-        acc_x = acc_x - kappa * h * terrain[METRIC_X, i] if wet else acc_x
-        acc_y = acc_y - kappa * h * terrain[METRIC_Y, i] if wet else acc_y
+        inflow = (
+            max(fluxes[band, _X_FLUXES, west], 0.0) - min(fluxes[band, _X_FLUXES, col], 0.0)
+        ) / dx + (
+            max(fluxes[band, south_slot, col], 0.0) - min(fluxes[band, north_slot, col], 0.0)
+        ) / dy
+        fit = _metric_fit(
+            kappa, terrain[METRIC_X, i], terrain[METRIC_Y, i], ui, vi, dx, dy, h, inflow
+        )
+        acc_x = acc_x - fit * kappa * h * terrain[METRIC_X, i] if wet else acc_x
+        acc_y = acc_y - fit * kappa * h * terrain[METRIC_Y, i] if wet else acc_y
 
         load = max(
             terrain[NORMAL_GRAVITY, i] + centripetal * terrain[COSINE, i] * kappa,

@@ -13,6 +13,7 @@ from landlab_granularflow import ShallowGranularFlow
 from tests.helpers import G
 from tests.helpers import centre_of_mass
 from tests.helpers import channel
+from tests.helpers import closure
 from tests.helpers import set_core
 
 
@@ -30,9 +31,8 @@ def test_centre_of_mass_acceleration(rheology):
     set_core(grid, lambda x, y: 0.1 * (1.0 - (x**2 + y**2) / 3.0**2))
     flow = ShallowGranularFlow(
         grid,
-        rheology=rheology,
+        **closure(rheology, 30.0),
         basal_friction_angle=20.0,
-        internal_friction_angle=30.0,
         reference_slope=30.0,
     )
     x0, y0 = centre_of_mass(grid)
@@ -65,9 +65,8 @@ def flat_heap(rheology, surface_slope, reference_slope):
     set_core(grid, lambda x, y: 0.5 * surface_slope * radius * (1.0 - (x**2 + y**2) / radius**2))
     return grid, ShallowGranularFlow(
         grid,
-        rheology=rheology,
+        **closure(rheology, 35.0),
         basal_friction_angle=25.0,
-        internal_friction_angle=35.0,
         reference_slope=reference_slope,
     )
 

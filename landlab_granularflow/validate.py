@@ -1,4 +1,4 @@
-"""Checks shared by the rheology classes."""
+"""Checks of parameter values shared by the component, its laws and the release tools."""
 
 import numpy as np
 
