@@ -70,7 +70,7 @@ def _power_of_two(k):
     return power
 
 
-@nb.njit(inline="always", cache=True, error_model="numpy")
+@nb.njit(forceinline=True, cache=True, error_model="numpy")
 def tanh(x):
     """``tanh(x)`` in double precision, within a few ulp of ``math.tanh``.
 

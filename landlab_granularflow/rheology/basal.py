@@ -642,7 +642,7 @@ def _fill_values(values, out, segments):
             out[i] = _at(values, i)
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _pouliquen_static(h, tan1, rise, tan3, has_start, length):
     """``mu_start(h)`` of :class:`PouliquenForterre` (``mu_stop(h)`` without a start law)."""
     mu_stop = tan1 + rise / (1.0 + h / length)
@@ -662,13 +662,13 @@ def _pouliquen_static_kernel(
             )  # fmt: skip
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _ratio(new_speed, speed):
     """Momentum factor that takes ``speed`` to ``new_speed`` (0 at rest)."""
     return new_speed / speed if speed > 0.0 else 0.0
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _saturating_speed(excess, rise, scale):
     """Speed ``U >= 0`` with ``U + rise U / (U + scale) = excess`` (``excess > 0``).
 
@@ -696,7 +696,7 @@ def _coulomb_kernel(speed, normal_load, mu, dt, factor, segments):
                 factor[i] = 0.0
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _voellmy_speed(speed, load, thickness, dt, mu, drag):
     """New speed of a Voellmy step; ``drag = g / xi``."""
     excess = speed - dt * mu * load
@@ -718,7 +718,7 @@ def _voellmy_kernel(speed, normal_load, thickness, dt, mu, drag, factor, segment
             factor[i] = _ratio(new, speed[i])
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _slow_speed(excess, change, slow_limit, gamma):
     """Speed ``U`` in ``[0, slow_limit)`` with ``U + change (U / slow_limit)^gamma = excess``.
 
@@ -740,7 +740,7 @@ def _slow_speed(excess, change, slow_limit, gamma):
     return low
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _pouliquen_speed(
     speed, load, h, dt, tan1, rise, tan3, has_start, beta, length, gamma
 ):  # fmt: skip
@@ -775,7 +775,7 @@ def _pouliquen_kernel(
             factor[i] = _ratio(new, speed[i])
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _mu_i_speed(speed, load, h, dt, mu_s, rise, scale):
     """New speed of a mu(I) step; ``U_I = scale h^{3/2} sqrt(N)``."""
     rate = dt * load

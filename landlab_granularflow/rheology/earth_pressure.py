@@ -340,14 +340,14 @@ def scalar_if_single(values):
     return float(values.ravel()[0]) if values.size == 1 else values
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def _blend(t, rest, active, passive):
     """``K`` a fraction ``|t|`` of the way from ``rest`` to ``active`` (t > 0) or
     ``passive`` (t < 0); a select, not a branch, so that the kernel vectorises."""
     return rest - t * ((rest - active) if t >= 0.0 else (passive - rest))
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def _switch(strain_rate, scale):
     """The regularised switch ``tanh(strain_rate / scale)`` (see :mod:`._tanh`)."""
     return tanh(strain_rate / scale)

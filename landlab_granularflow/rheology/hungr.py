@@ -118,7 +118,7 @@ class Hungr(EarthPressure, name="hungr"):
         }
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def _strained(k, compression, dt, k_a, k_p, loading, unloading):
     """K after a compressive strain ``compression * dt``, kept in ``[k_a, k_p]``."""
     strain = loading if compression > 0.0 else unloading

@@ -15,6 +15,24 @@ temporaries. The arithmetic of one face
 and of one node lives in small inlined functions, shared by both axes, so
 that each numerical step has exactly one implementation.
 
+How the kernels are put together for compile time (measured with
+``benchmarks/compile.py``; the machine code is the same):
+
+* numba's parallel passes take a time that grows much faster than the
+  size of the loop they parallelise (the sweep, with every helper inlined
+  into its parallel loop, took 90 - 200 s to compile, most of it in them).
+  The two large kernels therefore make their parallel loop call one
+  function per band (:func:`_sweep_band`) or segment (:func:`_mark_range`).
+  Those are compiled without numba's reference counting (``_nrt=False``:
+  they allocate nothing), because reference counts of the arrays handed to
+  inlined helpers would leave calls inside the inner loops, and LLVM does
+  not vectorise a loop that calls a function.
+* Helpers of scalars alone are compiled once and inlined by LLVM
+  (``forceinline=True``) rather than inlined by numba at every call site,
+  where each copy is typed and optimised again. Helpers that take arrays
+  stay inlined by numba (``inline="always"``), for the same reason of
+  reference counts.
+
 One stage is :func:`sweep` over bands of rows: it reconstructs a row's nodes
 once per axis, computes the fluxes and wave speeds of the row's faces into
 per-band scratch rows and the row's rates of change from them, so the
@@ -49,11 +67,10 @@ results are bitwise those of plain scalar loops:
   be vectorised without reassociating it): the wave speeds of a row are
   reduced in a separate short loop, the outflow summed per row over the few
   cells next to open nodes.
-* Numba passes ``noalias`` to LLVM only if a parallel loop creates no array
-  alias: no views (``a[band]``) and no tuples of arrays inside ``sweep``,
-  hence the 2-D scratch and prediction arrays indexed in full. An inlined
-  function takes at most 30 arguments (CPython passes more as ``*args``,
-  which numba cannot inline).
+* No views (``a[band]``) and no tuples of arrays inside the kernels: the
+  2-D scratch and prediction arrays are indexed in full. A function that
+  numba inlines takes at most 30 arguments (CPython passes more as
+  ``*args``, which numba cannot inline).
 * **The solver's tables of per-node rows have staggered rows** (the state,
   the prediction and the terrain table, see
   :func:`~landlab_granularflow.solver.scheme.node_table`): a kernel reads
@@ -112,7 +129,7 @@ Y_FLAGS = 2
 RESTING, STOPPED = 32, 64
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _minmod(a, b):
     if a * b <= 0.0:
         return 0.0
@@ -200,13 +217,13 @@ def _slopes(node, stride, thickness, normal, tangent, bed, kind, wb):
     )
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _face_pressure(g_f, h_l, h_r):
     """Pressure on a face, ``1/4 g_f (H_l^2 + H_r^2)``: the mean of the two sides'."""
     return 0.25 * g_f * (h_l * h_l + h_r * h_r)
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _face_flux(
     k_low, k_high,
     h_l, u_l, t_l, b_l, kc_l, held_l, dry_l, pushes_l,
@@ -395,7 +412,7 @@ def _face_values(
     )
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _holds_state(kind):
     """True for an evolved cell or a looped node (a copy of one)."""
     return (kind == ACTIVE) | (kind == LOOPED)
@@ -473,7 +490,7 @@ def _row_max(fluxes, band, slot, lo, hi):
     return largest
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _metric_fit(kappa, metric_x, metric_y, u, v, dx, dy, h, inflow):
     """Factor of the metric term where the bed breaks within a cell.
 
@@ -722,85 +739,105 @@ def sweep(
     :func:`scratch_shapes` gives. ``static`` holds the rest flags that
     :func:`mark_static` made from the same state (see :func:`_face_flux`).
     """
-    n_rows = thickness.size // n_cols
-    nc = np.uintp(n_cols)
     for k in nb.prange(bands.size):
         band = bands[k]
-        lo = np.uintp(spans[band, 0])
-        hi = np.uintp(spans[band, 1])
-        # The x-faces of the span's nodes, and the nodes on both sides of
-        # them (without the perimeter columns, whose slopes are never used).
-        face_lo = lo - _ONE
-        slope_lo = max(face_lo, _ONE)
-        slope_hi = min(hi + _ONE, nc - _ONE)
-        first = band * BAND_ROWS
-        last = min(first + BAND_ROWS, n_rows)
-        fastest_x = 0.0
-        fastest_y = 0.0
-        outflow = 0.0
-        y_here = _Y_SLOPES
-        y_next = _OTHER_Y_SLOPES
-        south = _Y_FLUXES
-        north = _OTHER_Y_FLUXES
-        _store_row_slopes(
-            slopes, band, y_here, first, n_rows, nc, nc, thickness, v, u, bed, kind, wb, lo, hi
+        fastest_x, fastest_y, outflow = _sweep_band(
+            band, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
+            face_gravity_y, face_nu_x, face_nu_y, static, film, centripetal, seed_form, wb,
+            conservative, boundary_nodes, boundary_start, spans, slopes, fluxes, predicted,
         )  # fmt: skip
-        if first > 0:
-            # The y-faces below the band, for the update of its first row
-            # (their speeds are the previous band's).
-            _store_row_slopes(
-                slopes, band, y_next, first - 1, n_rows, nc, nc, thickness, v, u, bed, kind,
-                wb, lo, hi,
-            )  # fmt: skip
-            _store_row_fluxes(
-                fluxes, band, south, slopes, y_next, y_here, _ZERO,
-                np.uintp(first - 1) * nc, lo, hi, nc, thickness, v, u, bed, ky, kind,
-                face_gravity_y, face_nu_y, static, Y_FLAGS, film, wb, conservative,
-            )  # fmt: skip
-        # The last row of the raster is perimeter: nothing above it, and
-        # its x-faces join nodes that are not evolved.
-        for row in range(first, min(last, n_rows - 1)):
-            start = np.uintp(row) * nc
-            _store_row_slopes(
-                slopes, band, _X_SLOPES, row, n_rows, nc, _ONE, thickness, u, v, bed, kind, wb,
-                slope_lo, slope_hi,
-            )  # fmt: skip
-            _store_row_slopes(
-                slopes, band, y_next, row + 1, n_rows, nc, nc, thickness, v, u, bed, kind, wb,
-                lo, hi,
-            )  # fmt: skip
-            # The y-faces above this row (below the next one), and for
-            # interior rows the x-faces and the rates of change.
-            _store_row_fluxes(
-                fluxes, band, north, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
-                thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, static, Y_FLAGS,
-                film, wb, conservative,
-            )  # fmt: skip
-            fastest_y = max(fastest_y, _row_max(fluxes, band, north, lo, hi))
-            if row > 0:
-                _store_row_fluxes(
-                    fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
-                    face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
-                    face_nu_x, static, 0, film, wb, conservative,
-                )  # fmt: skip
-                fastest_x = max(fastest_x, _row_max(fluxes, band, _X_FLUXES, face_lo, hi))
-                _rates_of_row(
-                    band, row, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, slopes,
-                    y_here, fluxes, south, north, film, centripetal, seed_form, wb,
-                    predicted, lo, hi,
-                )  # fmt: skip
-                outflow += _row_outflow(
-                    band, row, nc, dx, dy, kind, fluxes, south, north, boundary_nodes,
-                    boundary_start, lo, hi,
-                )  # fmt: skip
-            y_here, y_next = y_next, y_here
-            south, north = north, south
         band_speed[band, 0] = fastest_x
         band_speed[band, 1] = fastest_y
         band_outflow[band] = outflow
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(_nrt=False, **_JIT)
+def _sweep_band(
+    band, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
+    face_gravity_y, face_nu_x, face_nu_y, static, film, centripetal, seed_form, wb,
+    conservative, boundary_nodes, boundary_start, spans, slopes, fluxes, predicted,
+):  # fmt: skip
+    """The sweep of one band (see :func:`sweep`): returns its largest x and y
+    wave speeds and its outflow.
+
+    A function of its own, called once per band from the parallel loop, for
+    compile time (see the module docstring).
+    """
+    n_rows = thickness.size // n_cols
+    nc = np.uintp(n_cols)
+    lo = np.uintp(spans[band, 0])
+    hi = np.uintp(spans[band, 1])
+    # The x-faces of the span's nodes, and the nodes on both sides of
+    # them (without the perimeter columns, whose slopes are never used).
+    face_lo = lo - _ONE
+    slope_lo = max(face_lo, _ONE)
+    slope_hi = min(hi + _ONE, nc - _ONE)
+    first = band * BAND_ROWS
+    last = min(first + BAND_ROWS, n_rows)
+    fastest_x = 0.0
+    fastest_y = 0.0
+    outflow = 0.0
+    y_here = _Y_SLOPES
+    y_next = _OTHER_Y_SLOPES
+    south = _Y_FLUXES
+    north = _OTHER_Y_FLUXES
+    _store_row_slopes(
+        slopes, band, y_here, first, n_rows, nc, nc, thickness, v, u, bed, kind, wb, lo, hi
+    )  # fmt: skip
+    if first > 0:
+        # The y-faces below the band, for the update of its first row
+        # (their speeds are the previous band's).
+        _store_row_slopes(
+            slopes, band, y_next, first - 1, n_rows, nc, nc, thickness, v, u, bed, kind,
+            wb, lo, hi,
+        )  # fmt: skip
+        _store_row_fluxes(
+            fluxes, band, south, slopes, y_next, y_here, _ZERO,
+            np.uintp(first - 1) * nc, lo, hi, nc, thickness, v, u, bed, ky, kind,
+            face_gravity_y, face_nu_y, static, Y_FLAGS, film, wb, conservative,
+        )  # fmt: skip
+    # The last row of the raster is perimeter: nothing above it, and
+    # its x-faces join nodes that are not evolved.
+    for row in range(first, min(last, n_rows - 1)):
+        start = np.uintp(row) * nc
+        _store_row_slopes(
+            slopes, band, _X_SLOPES, row, n_rows, nc, _ONE, thickness, u, v, bed, kind, wb,
+            slope_lo, slope_hi,
+        )  # fmt: skip
+        _store_row_slopes(
+            slopes, band, y_next, row + 1, n_rows, nc, nc, thickness, v, u, bed, kind, wb,
+            lo, hi,
+        )  # fmt: skip
+        # The y-faces above this row (below the next one), and for
+        # interior rows the x-faces and the rates of change.
+        _store_row_fluxes(
+            fluxes, band, north, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
+            thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, static, Y_FLAGS,
+            film, wb, conservative,
+        )  # fmt: skip
+        fastest_y = max(fastest_y, _row_max(fluxes, band, north, lo, hi))
+        if row > 0:
+            _store_row_fluxes(
+                fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
+                face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
+                face_nu_x, static, 0, film, wb, conservative,
+            )  # fmt: skip
+            fastest_x = max(fastest_x, _row_max(fluxes, band, _X_FLUXES, face_lo, hi))
+            _rates_of_row(
+                band, row, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, slopes,
+                y_here, fluxes, south, north, film, centripetal, seed_form, wb,
+                predicted, lo, hi,
+            )  # fmt: skip
+            outflow += _row_outflow(
+                band, row, nc, dx, dy, kind, fluxes, south, north, boundary_nodes,
+                boundary_start, lo, hi,
+            )  # fmt: skip
+        y_here, y_next = y_next, y_here
+        south, north = north, south
+    return fastest_x, fastest_y, outflow
+
+
+@nb.njit(forceinline=True, **_JIT)
 def _velocity(h, qx, qy, film):
     """Velocities ``u = q / H`` of material thicker than the film, else zero.
 
@@ -958,13 +995,13 @@ def _face_friction(i, j, terrain, static_friction):
     )  # fmt: skip
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _least_push(slope, offset, k_low, k_high):
     """The smallest ``K slope + offset`` over ``k_low <= K <= k_high``."""
     return offset + slope * (k_low if slope > 0.0 else k_high)
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _nearest_to_zero(slope, offset, k_low, k_high):
     """The value of ``K slope + offset`` nearest zero over ``k_low <= K <= k_high``."""
     low = offset + slope * k_low
@@ -1007,7 +1044,7 @@ def _face_flags(i, stride, spacing, thickness, k_coef, terrain, gravity_row, bed
     return _push_flags(i, high, p_i, p_high, gravity, holding, k_coef)
 
 
-@nb.njit(inline="always", **_JIT)
+@nb.njit(forceinline=True, **_JIT)
 def _eligible(slow, flags):
     """True if material at rest may be held: it was static in the ``flags`` of
     the previous pass, or it has come to rest since (``slow`` now, not at
@@ -1153,45 +1190,65 @@ def mark_static(
     flags do not change. The test reads the state and the terrain only, so it is
     made before the sweep of a stage.
     """
-    nc = np.uintp(n_cols)
     count = 0
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
-        for i in range(first, stop):
-            # Dry nodes hold nothing, and the faces above them need no flags
-            # (see _face_flux: a dry side is never pushed into). Most of the
-            # region's halo is dry, and this loop is not vectorised anyway.
-            if thickness[i] <= 0.0:
-                static[i] = 0
-                continue
-            slow = _slow(i, u, v, terrain, static_friction, dt)
-            resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
-            stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
-            rest = (RESTING if resting else 0) | (STOPPED if stopped else 0)
-            if not (resting and _eligible(slow, previous[i])):
-                # Not static: only the flags of the faces above it are needed.
-                flags_x = _face_flags(
-                    i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x,
-                    face_nu_x, static_friction, wb,
-                )  # fmt: skip
-                flags_y = _face_flags(
-                    i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y,
-                    face_nu_y, static_friction, wb,
-                )  # fmt: skip
-                static[i] = rest | flags_x | (flags_y << Y_FLAGS)
-                continue
-            yields_x, a_x, flags_x = _axis_drive(
-                i, _ONE, dx, thickness, u, v, u, kx, kind, terrain, GRAVITY_X, bed,
-                face_gravity_x, face_nu_x, static_friction, k_rest, film, dt, previous, wb,
+        count += _mark_range(
+            first, stop, np.uintp(n_cols), dx, dy, thickness, u, v, kx, ky, kind, terrain, bed,
+            face_gravity_x, face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film,
+            wb, dt, previous, static,
+        )  # fmt: skip
+    return count
+
+
+@nb.njit(_nrt=False, **_JIT)
+def _mark_range(
+    first, stop, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
+    face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, previous,
+    static,
+):  # fmt: skip
+    """The rest flags of the nodes ``first <= i < stop`` (see :func:`mark_static`); their
+    number of static cells.
+
+    A function of its own, called once per segment from the parallel loop,
+    for compile time (see the module docstring).
+    """
+    count = 0
+    for i in range(first, stop):
+        # Dry nodes hold nothing, and the faces above them need no flags
+        # (see _face_flux: a dry side is never pushed into). Most of the
+        # region's halo is dry, and this loop is not vectorised anyway.
+        if thickness[i] <= 0.0:
+            static[i] = 0
+            continue
+        slow = _slow(i, u, v, terrain, static_friction, dt)
+        resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
+        stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
+        rest = (RESTING if resting else 0) | (STOPPED if stopped else 0)
+        if not (resting and _eligible(slow, previous[i])):
+            # Not static: only the flags of the faces above it are needed.
+            flags_x = _face_flags(
+                i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x,
+                face_nu_x, static_friction, wb,
             )  # fmt: skip
-            yields_y, a_y, flags_y = _axis_drive(
-                i, nc, dy, thickness, u, v, v, ky, kind, terrain, GRAVITY_Y, bed,
-                face_gravity_y, face_nu_y, static_friction, k_rest, film, dt, previous, wb,
+            flags_y = _face_flags(
+                i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y,
+                face_nu_y, static_friction, wb,
             )  # fmt: skip
-            holds = math.hypot(a_x, a_y) <= static_friction[i] * terrain[NORMAL_GRAVITY, i]
-            is_static = holds & (not yields_x) & (not yields_y)
-            static[i] = (STATIC if is_static else 0) | rest | flags_x | (flags_y << Y_FLAGS)
-            count += is_static
+            static[i] = rest | flags_x | (flags_y << Y_FLAGS)
+            continue
+        yields_x, a_x, flags_x = _axis_drive(
+            i, _ONE, dx, thickness, u, v, u, kx, kind, terrain, GRAVITY_X, bed,
+            face_gravity_x, face_nu_x, static_friction, k_rest, film, dt, previous, wb,
+        )  # fmt: skip
+        yields_y, a_y, flags_y = _axis_drive(
+            i, nc, dy, thickness, u, v, v, ky, kind, terrain, GRAVITY_Y, bed,
+            face_gravity_y, face_nu_y, static_friction, k_rest, film, dt, previous, wb,
+        )  # fmt: skip
+        holds = math.hypot(a_x, a_y) <= static_friction[i] * terrain[NORMAL_GRAVITY, i]
+        is_static = holds & (not yields_x) & (not yields_y)
+        static[i] = (STATIC if is_static else 0) | rest | flags_x | (flags_y << Y_FLAGS)
+        count += is_static
     return count
 
 
