@@ -151,16 +151,6 @@ class ShallowGranularFlow(Component):
 
     _unit_agnostic = False
 
-    _cite_as = """@article{savage1989motion,
-  author = {Savage, S. B. and Hutter, K.},
-  title = {The motion of a finite mass of granular material down a rough incline},
-  journal = {Journal of Fluid Mechanics},
-  volume = {199},
-  pages = {177--215},
-  year = {1989},
-  doi = {10.1017/S0022112089000340}
-}"""
-
     _info = {
         "topographic__elevation": {
             "dtype": float,

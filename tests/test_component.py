@@ -27,7 +27,9 @@ def test_info_schema():
     cls = ShallowGranularFlow
     assert cls._name == cls.__name__
     assert cls._unit_agnostic is False
-    assert "doi" in cls._cite_as
+    # No paper describes the component itself yet: no required citation, as its docstring
+    # says (Landlab lists _cite_as under "Required Software Citation(s)").
+    assert cls._cite_as == "" and "None Listed" in cls.__doc__
     for name, meta in cls._info.items():
         assert set(meta) == KEYS, name
         assert meta["intent"] in {"in", "out", "inout"}

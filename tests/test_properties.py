@@ -4,9 +4,10 @@ Hypothesis draws a terrain (a plane, a few Gaussian hills and hollows and a
 sine wave), a release (a few paraboloid caps), a rheology and friction
 angles, on a small grid closed at its edges, and runs a few steps.
 
-A run may also stop with a :class:`NumericalInstabilityError`; then the
-fields must keep the sound state of the start of the failing call, and the
-error must say when and where. Two cases hypothesis found are kept:
+No run may stop with a :class:`NumericalInstabilityError`: these are small
+releases on smooth terrain, which the solver must carry through (how a
+genuine runaway is stopped is tested in ``test_robustness.py``). Two cases
+hypothesis found are kept:
 
 * ``test_a_pile_on_flat_ground_does_not_stop_as_unstable``: on flat ground
   a front node a little thicker than the film flashes to 20 m/s within one
@@ -26,7 +27,6 @@ from hypothesis import settings
 from hypothesis import strategies as st
 from landlab import RasterModelGrid
 
-from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import ShallowGranularFlow
 from tests.helpers import closure
 
@@ -122,23 +122,9 @@ def test_random_releases_conserve_mass_and_stay_sound(elevation, thickness, mode
     released = flow.total_volume
     assert released > 0.0
     for dt in steps:
-        before = {name: values.copy() for name, values in grid.at_node.items()}
-        try:
-            flow.run_one_step(dt)
-        except NumericalInstabilityError as error:
-            assert_stopped_cleanly(grid, before, error)
-            break
+        flow.run_one_step(dt)
         assert_sound(grid, flow)
         assert_conserves_mass(flow, released)
-
-
-def assert_stopped_cleanly(grid, before, error):
-    """The state, not the hazard maps, is that of the start of the call; the error says where."""
-    for name in ("granular_flow__depth", "granular_flow__x_velocity",
-                 "granular_flow__y_velocity"):  # fmt: skip
-        np.testing.assert_array_equal(grid.at_node[name], before[name], name)
-    assert 0 <= error.node < grid.number_of_nodes
-    assert f"node {error.node}" in str(error) and "t = " in str(error)
 
 
 #: The pile hypothesis found (m, by row and column), on flat ground by the west wall.
