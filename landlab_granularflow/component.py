@@ -31,7 +31,7 @@ from .solver.region import every_node
 from .validate import angle_in_degrees
 from .validate import positive
 
-#: Default film thickness as a fraction of the thickest release (dem_metric 3.2).
+#: Default film thickness as a fraction of the thickest release (m per m).
 FILM_FRACTION = 5e-4
 #: Film thickness used while the grid holds no material yet, m.
 FALLBACK_FILM_THICKNESS = 1e-6

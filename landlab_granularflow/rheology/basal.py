@@ -8,7 +8,7 @@ the bed-normal thickness ``h`` and the step ``dt``. For Coulomb friction
 whose driving force is below ``mu N`` stops exactly and never reverses, and
 no regularisation of ``u / |u|`` is needed.
 
-The other laws (spec section 4.5) decelerate the speed at a rate
+The other laws decelerate the speed at a rate
 ``D(U) = tau_b / (rho h)`` that grows with the speed. They are implicit in
 the *new* speed: the new speed ``U`` solves ``U + dt D(U) = |U*|``, or is 0
 where ``|U*| <= dt D(0)`` (the driving force of the step is below the static
@@ -247,7 +247,7 @@ class Voellmy(_NodeParameters, name="voellmy"):
         """Speed of the steady uniform flow of thickness ``h`` on slope ``theta``.
 
         ``u = sqrt(xi h (sin(theta) - mu cos(theta)))``, 0 where ``tan(theta)
-        <= mu`` (spec section 6, V9).
+        <= mu``.
 
         Parameters
         ----------
@@ -271,7 +271,7 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
 
     With ``Fr = |u| / sqrt(N h)`` and ``Delta = tan(zeta2) - tan(zeta1)``
     (Pouliquen & Forterre 2002, J. Fluid Mech. 453:133,
-    doi:10.1017/S0022112001006796; spec section 4.5)::
+    doi:10.1017/S0022112001006796)::
 
         mu_stop(h)  = tan(zeta1) + Delta / (1 + h / L)
         mu_start(h) = tan(zeta3) + Delta exp(-h / L)       (mu_stop if zeta3 is None)
@@ -302,8 +302,7 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
         (default) takes ``mu_start = mu_stop``, a law without hysteresis.
         Keep ``mu_start >= mu_stop`` at every thickness of interest: with
         ``tan(zeta3) - tan(zeta1) < 0.204 Delta`` the exponential start law
-        lies below ``mu_stop`` for ``h`` near ``2.5 L`` and such layers creep
-        (spec section 5.1).
+        lies below ``mu_stop`` for ``h`` near ``2.5 L`` and such layers creep.
     beta : float or array_like of float, optional
         Froude number coefficient ``beta`` > 0 of the flow rule.
     characteristic_length : float or array_like of float, optional
@@ -456,7 +455,7 @@ class MuIFriction(_NodeParameters, name="mu_i"):
     """Depth-averaged mu(I) friction with the Bagnold basal shear rate.
 
     With the shear rate ``(5/2) |u| / h`` of a Bagnold profile and the basal
-    pressure ``p_b = rho N h`` (spec section 4.5; Jop, Forterre & Pouliquen
+    pressure ``p_b = rho N h`` (Jop, Forterre & Pouliquen
     2006, Nature 441:727, doi:10.1038/nature04801)::
 
         I  = (5/2) |u| d / (h sqrt(phi_s N h))
@@ -497,7 +496,7 @@ class MuIFriction(_NodeParameters, name="mu_i"):
 
     Examples
     --------
-    Steady flows of 5 mm of glass beads (spec section 6, V9):
+    Steady flows of 5 mm of glass beads:
 
     >>> law = MuIFriction()
     >>> [round(float(law.steady_inertial_number(t)), 5) for t in (22, 25, 28)]

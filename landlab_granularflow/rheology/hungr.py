@@ -18,7 +18,7 @@ toward ``K_a``.
 
 The solver carries K with the flow (an Eulerian tracer, first-order
 upwind) and calls :meth:`Hungr.evolve` after each step. Axes are the grid's
-(DAN3D aligns them with the motion; spec section 4.3 accepts grid axes).
+(DAN3D aligns them with the motion).
 """
 
 import numba as nb

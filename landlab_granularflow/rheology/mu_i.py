@@ -3,8 +3,8 @@
 Fei et al. (2015) take the normal stresses of a depth-averaged flow from
 the mu(I) law of Jop, Forterre & Pouliquen (2006, Nature 441:727,
 doi:10.1038/nature04801) instead of the Savage-Hutter active/passive rule.
-The model below is the reconstruction of spec section 4.4 (the paper's own
-text beyond section 3.1 was not available). With the bed-normal shear
+The model below is this package's reconstruction of theirs (the paper's
+own text beyond its section 3.1 was not available). With the bed-normal shear
 neglected (the seed's section 3.1 assumption), incompressibility and
 ``p_ii = P - 2 eta du_i/dx_i``, ``eta = mu(I) P / |gamma|``, the pressure
 ``P`` cancels from the ratios ``K = p_xx / p_zz``::
@@ -102,7 +102,7 @@ class MuI(EarthPressure, name="mu_i"):
 
     ``K_x`` and ``K_y`` follow from the in-plane velocity gradients by the
     formulas of :mod:`this module <landlab_granularflow.rheology.mu_i>`
-    (spec section 4.4). ``K`` passes continuously through 1 at rest: the
+    ``K`` passes continuously through 1 at rest: the
     regularisation ``gamma_eps`` is the strain rate over which ``K`` moves
     from 1 to its limit, the role of the stiffness of Hungr's law.
 
@@ -249,7 +249,7 @@ class MuI(EarthPressure, name="mu_i"):
 
         Examples
         --------
-        The example of spec section 4.4: a 2 cm layer on a 30 degree slope,
+        For example, a 2 cm layer on a 30 degree slope,
         ``du/dx = 2`` 1/s, mean pressure ``p_zz`` (no iteration):
 
         >>> import numpy as np

@@ -432,11 +432,6 @@ class FiniteVolumeSolver:
     def _find_region(self, everywhere=False):
         self._region.find(self.thickness, self._dry_outside, everywhere=everywhere)
 
-    def volume(self):
-        """Volume of material on the evolved cells, m^3."""
-        evolved = self._kind == kernels.ACTIVE
-        return float(self.thickness.sum(where=evolved)) * self._dx * self._dy
-
     def stable_time_step(self):
         """Largest step (s) that the CFL condition allows for the current state."""
         state = (self.thickness, self.qx, self.qy)

@@ -1,4 +1,4 @@
-"""Basal friction laws of spec section 4.5: factors, stopping, maps, check numbers.
+"""Basal friction laws: factors, stopping, maps, check numbers.
 
 Hand-computed steps are checked against the laws as the spec writes them
 (the Froude or inertial number formula, solved here by bisection), not

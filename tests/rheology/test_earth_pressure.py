@@ -1,4 +1,4 @@
-"""Earth-pressure closures against the table of spec section 4.2 (V11)."""
+"""Earth-pressure closures against tabulated values (V11)."""
 
 import numpy as np
 import pytest

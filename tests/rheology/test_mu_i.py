@@ -1,4 +1,4 @@
-"""The mu(I) earth-pressure closure against the numbers of spec sections 4.4 and V11."""
+"""The mu(I) earth-pressure closure against worked numbers."""
 
 import numpy as np
 import pytest
@@ -109,7 +109,7 @@ def test_in_plane_shear_moves_k_towards_one():
 def test_regularised_values(dudx, expected):
     """|gamma|_eps = sqrt(|gamma|^2 + gamma_eps^2) with gamma_eps = 0.1 1/s, mu = mu_s."""
     kx, _ = evaluate(constant(MU_S, strain_rate_eps=0.1), gradients(dudx))
-    assert kx[0] == pytest.approx(expected, abs=5e-4)  # the spec's three decimals
+    assert kx[0] == pytest.approx(expected, abs=5e-4)  # the reference's three decimals
 
 
 def test_regularised_k_is_continuous_through_rest():
@@ -164,7 +164,7 @@ def test_parameters_round_trip():
     }  # fmt: skip
 
 
-# Spec section 4.4: 2 cm of glass beads on a 30 degree slope, du/dx = 2 1/s;
+# 2 cm of glass beads on a 30 degree slope, du/dx = 2 1/s;
 # p_zz = 1/2 rho g cos(theta) h = 124.9 Pa.
 LAYER = (np.array([0.02]), np.array([9.81 * np.cos(np.radians(30.0))]))
 

@@ -1,4 +1,4 @@
-"""Travelling granular front of depth-averaged mu(I) friction (spec section 6, V10).
+"""Travelling granular front of depth-averaged mu(I) friction.
 
 A front that moves at a constant speed ``u0`` over a uniform flow of depth
 ``h_inf`` has ``dh/dx = tan(theta) - mu(h)`` with ``mu = mu_s + Delta_mu /

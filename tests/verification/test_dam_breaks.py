@@ -2,7 +2,7 @@
 
 Reference solutions: Ritter (1892), Z. VDI 36:947 (see SWASHES, Delestre et
 al. 2013, doi:10.1002/fld.3741); Mangeney, Heinrich & Roche (2000), Pure
-Appl. Geophys. 157:1081, with the numbers of spec section 6 (V1, V2).
+Appl. Geophys. 157:1081.
 """
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Metric-consistent DEM mode (form B of ``dem_metric.md``), tests M1-M4 and V8.
+"""Metric-consistent DEM mode (form B, see ``landlab_granularflow/terrain.py``).
 
 On a plane of slope theta a mass must move a horizontal distance equal to
 its along-slope distance times cos(theta), in any direction relative to the
@@ -113,7 +113,7 @@ def test_dem_mode_matches_reference_plane_m3():
 def test_angle_of_reach_v8():
     """Centre of mass of a compact release stops where the energy line says:
     H/L = tan(delta) within 5 % (curvature term off; the continuum's own
-    collisional loss gives +2.4 %, dem_metric 2.3)."""
+    collisional loss gives +2.4 %)."""
     grid = channel(-1.0, 40.0, 0.05)
     z = grid.at_node["topographic__elevation"]
     # 35 degree incline, circular arc of radius 5 m, flat from x = 14 m

@@ -1,8 +1,8 @@
 """V6 sliding centre of mass and V7 static piles (projection friction and lock).
 
-References: spec section 6, V6 (x_c = x_c0 + 1/2 g (sin(theta) - mu
+References: V6 (x_c = x_c0 + 1/2 g (sin(theta) - mu
 cos(theta)) t^2 for any K) and V7 (AvaFrame's flat-plane test analogue; the
-static-face lock of ``dem_metric.md`` section 2.5, tests M7 and M8).
+static-face lock).
 """
 
 import numpy as np
@@ -129,7 +129,7 @@ def test_layer_below_friction_angle_stays_at_rest(reference):
     [
         # g (sin(theta) - cos(theta) tan(delta)) along the reference plane
         (True, 0.94335),
-        # its horizontal projection, times cos(theta) (dem_metric M8: 0.81700)
+        # its horizontal projection, times cos(theta) (0.81700)
         (False, 0.81700),
     ],
 )

@@ -1,7 +1,7 @@
 """V3 parabolic cap (Savage & Hutter 1989) and V4 spreading paraboloid.
 
-Reference: spec section 6, V3 (doi:10.1017/S0022112089000340, dimensional
-form verified by substitution) and V4. The cap is exact for any spatially
+Reference: Savage & Hutter 1989 (doi:10.1017/S0022112089000340; the
+dimensional form verified by substitution). The cap is exact for any spatially
 constant K while the whole mass moves down-slope; with the Savage-Hutter
 closure the cap extends everywhere, so K = K_act throughout.
 """

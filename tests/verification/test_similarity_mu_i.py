@@ -1,6 +1,6 @@
 """V3 parabolic cap (Savage & Hutter 1989) with the mu(I) closure at constant mu.
 
-Reference: spec section 6, V3 (doi:10.1017/S0022112089000340). The cap
+Reference: Savage & Hutter 1989 (doi:10.1017/S0022112089000340). The cap
 extends everywhere (``du/dx = dL/dt / L > 0``, ``c = s = 0``), so the mu(I)
 closure gives the 1-D active value ``K = (1 - mu) / (1 + mu)`` throughout
 and the cap is exact for that K while the rear moves down-slope:

@@ -1,6 +1,6 @@
 """V9 steady uniform flows and V10 travelling fronts of the basal friction laws.
 
-References: spec section 6, V9 (Voellmy ``u = sqrt(xi h (sin - mu cos))``;
+References: V9 (Voellmy ``u = sqrt(xi h (sin - mu cos))``;
 Pouliquen-Forterre flow rule ``Fr = beta h / h_stop(theta)``; mu(I) Bagnold
 speed) and V10 (front shape of depth-averaged mu(I) friction, closed form in
 :mod:`tests.verification.fronts`).
@@ -25,7 +25,7 @@ from tests.helpers import periodic_channel
 from tests.verification.fronts import front_position as front_shape
 from tests.verification.fronts import front_position_by_quadrature
 
-#: The spec's Voellmy case: mu = 0.2, xi = 500 m/s^2.
+#: The Voellmy case: mu = 0.2, xi = 500 m/s^2.
 VOELLMY = Voellmy(basal_friction_angle=np.degrees(np.arctan(0.2)), voellmy_xi=500.0)
 
 
@@ -75,7 +75,7 @@ def test_layer_from_rest_reaches_the_steady_speed(law, thickness, slope, spec_sp
     flow.run_one_step(0.75 * duration)
     speed = layer_speed(grid, thickness)
     steady = law.steady_speed(thickness, slope)
-    assert steady == pytest.approx(spec_speed, rel=3e-4)  # the spec's rounding
+    assert steady == pytest.approx(spec_speed, rel=3e-4)  # the reference value's rounding
     assert speed == pytest.approx(steady, rel=1e-4)
     assert abs(early - steady) > 10.0 * abs(speed - steady)  # it got there by converging
 
