@@ -312,6 +312,13 @@ def _face_flux(
     own_r = _face_pressure(g_f, h_r, h_r)
     p_low = own_l if own else p_low
     p_high = own_r if own else p_high
+    # The conservative form puts the closure's K into the face pressure (the
+    # mean of the two sides', each side's own where it feels its own
+    # pressure); the seed form applies the cell's K to the net force instead
+    # (see _rates_of_row).
+    k_face = 0.5 * (kc_l + kc_r)
+    p_low = p_low * (kc_l if own else k_face) if conservative else p_low
+    p_high = p_high * (kc_r if own else k_face) if conservative else p_high
     # No flux where neither side is evolved.
     evolved = not (ghost_low & ghost_high)
     return (

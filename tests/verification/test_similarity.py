@@ -40,12 +40,13 @@ def cap_time(length, k, slope, h0, l0):
     return (np.sqrt(length * (length - l0)) + l0 * np.arccosh(np.sqrt(length / l0))) / c
 
 
-def cap_run(rheology, dx, times, slope=35.0, delta=25.0, h0=1.0, l0=20.0):
+def cap_run(rheology, dx, times, slope=35.0, delta=25.0, h0=1.0, l0=20.0, pressure_form="seed"):
     grid = channel(-25.0, 100.0, dx)
     set_core(grid, lambda x, y: h0 * (1.0 - (x / l0) ** 2))
     flow = ShallowGranularFlow(
-        grid, rheology=rheology, basal_friction_angle=delta, reference_slope=slope
-    )
+        grid, rheology=rheology, basal_friction_angle=delta, reference_slope=slope,
+        pressure_form=pressure_form,
+    )  # fmt: skip
     for _ in run_to(flow, times):
         x, h = centre_line(grid)
         centre = np.sum(h * x) / np.sum(h)
@@ -75,6 +76,19 @@ def test_cap_constant_k_converges():
         errors.append(abs(length - 26.4118))
     assert errors[-1] / 26.4118 < 0.003
     assert errors[0] > errors[1] > errors[2]
+
+
+def test_cap_conservative_pressure_form():
+    """Case A with K fixed at K_act, K inside the face flux: for a spatially constant K
+    the two pressure forms are the same equations, and differ from K = 1."""
+    (seed,) = cap_run(ConstantK(0.70524), 0.1, [5.0])
+    (conservative,) = cap_run(ConstantK(0.70524), 0.1, [5.0], pressure_form="conservative")
+    (unit,) = cap_run(ConstantK(1.0), 0.1, [5.0])
+    np.testing.assert_allclose(conservative, seed, rtol=1e-9)
+    centre, length, height = conservative
+    assert centre == pytest.approx(23.4949, rel=5e-4)
+    assert height == pytest.approx(0.75724, rel=5e-3)
+    assert unit[2] < 0.97 * height  # K = 1 spreads the cap further
 
 
 def test_cap_savage_hutter():
