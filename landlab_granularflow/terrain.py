@@ -121,20 +121,20 @@ def _padded(values, usable):
     return out
 
 
-def _neighbours(padded, axis):
-    """Views of each node's low neighbour, itself and its high neighbour along ``axis``."""
+def _differences(padded, axis, spacing):
+    """Backward, central and forward differences of each node along ``axis``
+    (NaN where a neighbour is missing)."""
     inner = padded[1:-1, 1:-1]
     if axis == 1:
-        return padded[1:-1, :-2], inner, padded[1:-1, 2:]
-    return padded[:-2, 1:-1], inner, padded[2:, 1:-1]
+        low, high = padded[1:-1, :-2], padded[1:-1, 2:]
+    else:
+        low, high = padded[:-2, 1:-1], padded[2:, 1:-1]
+    return (inner - low) / spacing, (high - low) / (2.0 * spacing), (high - inner) / spacing
 
 
 def _first_derivative(padded, axis, spacing):
     """Central difference, one-sided where a neighbour is NaN, else 0."""
-    low, inner, high = _neighbours(padded, axis)
-    central = (high - low) / (2.0 * spacing)
-    forward = (high - inner) / spacing
-    backward = (inner - low) / spacing
+    backward, central, forward = _differences(padded, axis, spacing)
     out = np.where(np.isnan(central), np.where(np.isnan(forward), backward, forward), central)
     return np.nan_to_num(out, nan=0.0)
 
@@ -142,19 +142,16 @@ def _first_derivative(padded, axis, spacing):
 def _speed_slope(central, padded, axis, spacing):
     """Slope along ``axis`` that the 3-D speed of a node is measured with.
 
-    The central difference ``central`` (:func:`_first_derivative` along
-    ``axis``, computed once by the caller), but no steeper than the gentler
-    of the node's two facets (the one-sided differences) where both fall the
-    same way. At
-    a break of slope steeper than the cell, such as the edge or the foot of
-    a rock step, the central difference averages a steep face and a bench;
-    the material of the node lies on one of them, and moving as fast as the
-    bench lets it, would be given by the central slope the vertical speed of
-    a face it is not on. On a plane the three differences agree.
+    The slope ``central`` (:func:`_first_derivative` along ``axis``,
+    computed once by the caller), but no steeper than the gentler of the
+    node's two facets (the one-sided differences) where both fall the same
+    way. At a break of slope sharper than the cell, such as the edge or the
+    foot of a rock step, the central difference averages a steep face and a
+    bench; the node's material lies on one of them, and measured with the
+    central slope, material moving along the bench would be given the
+    vertical speed of the face. On a plane the three differences agree.
     """
-    low, inner, high = _neighbours(padded, axis)
-    forward = (high - inner) / spacing
-    backward = (inner - low) / spacing
+    backward, _, forward = _differences(padded, axis, spacing)
     gentler = np.minimum(np.abs(forward), np.abs(backward))
     same_way = forward * backward > 0.0
     clipped = np.sign(central) * np.minimum(np.abs(central), gentler)
