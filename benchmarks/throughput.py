@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/throughput.py [--size 1000] [--steps 10] [--repeats 5]
-                                    [--threads 1,2]
+                                    [--threads 1,2] [--per-call]
 
 The case is a ``size x size`` :class:`~landlab.RasterModelGrid` (1 m
 spacing) in DEM mode: a plane ``z = -0.5 x`` sloping along x, 1 m of
@@ -21,7 +21,10 @@ friction). For each thread count the script
    below, one pass per step, the cheapest kernel that still reads every
    node's neighbours and writes a new state;
 
-and repeats 2-3 ``repeats`` times. A cell-update is one node advanced by
+and repeats 2-3 ``repeats`` times. With ``--per-call`` it then measures
+what a model loop pays for calling :meth:`ShallowGranularFlow.run_one_step`
+with a ``dt`` of one internal step (see :func:`per_call_cost`), on this case
+and on a ``4 size x 4 size`` DEM with a small release. A cell-update is one node advanced by
 one full step, so a rate is ``n_nodes * steps / wall time`` (compile time
 excluded). The machine this runs on is usually shared, and a neighbour's
 load slows a repeat by as much as a third: the script reports the fastest
@@ -155,6 +158,44 @@ def measure(flow, baseline, n_nodes, steps, repeats):
     return max(rates), median(rates), max(bases), median(ratios), counts
 
 
+def build_small_release(size):
+    """A ``size x size`` plane (1 m spacing) with a release disc of radius 10 m."""
+    grid = RasterModelGrid((size, size), xy_spacing=1.0)
+    x, y = grid.x_of_node, grid.y_of_node
+    grid.add_field("topographic__elevation", -0.5 * x, at="node")
+    depth = grid.add_zeros("granular_flow__depth", at="node")
+    centre = 0.25 * (size - 1)
+    disc = np.hypot(x - centre, y - 0.5 * (size - 1)) < 10.0
+    depth[disc & (grid.status_at_node == grid.BC_NODE_IS_CORE)] = 2.0
+    return grid, ShallowGranularFlow(grid, rheology="savage_hutter", basal_friction_angle=20.0)
+
+
+def per_call_cost(flow, calls, repeats):
+    """Median wall time of a one-step call over that of a step inside a long call.
+
+    Each repeat first takes ``calls`` steps in one call of
+    ``run_one_step(calls * dt)``, then ``calls`` calls of
+    ``run_one_step(dt)``, with ``dt`` the CFL step asked for before each call
+    (not timed), so that each call takes one step. The ratio compares the
+    wall time per step of the two; 1 means a call costs what its step costs.
+    """
+    ratios = []
+    for _ in range(repeats):
+        dt = flow.calc_time_step()
+        before = flow.substeps
+        start = time.perf_counter()
+        flow.run_one_step(calls * dt)
+        long_call = (time.perf_counter() - start) / (flow.substeps - before)
+        wall, before = 0.0, flow.substeps
+        for _ in range(calls):
+            dt = flow.calc_time_step()
+            start = time.perf_counter()
+            flow.run_one_step(dt)
+            wall += time.perf_counter() - start
+        ratios.append(wall / (flow.substeps - before) / long_call)
+    return statistics.median(ratios), long_call
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--size", type=int, default=1000, help="grid rows = columns")
@@ -163,6 +204,8 @@ def main(argv=None):
     parser.add_argument("--threads", default="1,2", help="numba thread counts, comma separated")
     parser.add_argument("--dtype", default="float64", choices=["float64", "float32"],
                         help="storage precision of the solver")
+    parser.add_argument("--per-call", action="store_true",
+                        help="also measure the cost of one-step run_one_step calls")
     args = parser.parse_args(argv)
     threads = [int(t) for t in args.threads.split(",")]
     if max(threads) > nb.config.NUMBA_NUM_THREADS:
@@ -201,6 +244,19 @@ def main(argv=None):
         "baseline; ratio = step / baseline, the median of the repeats; numba threading "
         f"layer {nb.threading_layer()})"
     )
+    if args.per_call:
+        print()
+        print(f"{'case':>28}  {'threads':>7}  {'step s':>8}  {'one-step call / step':>20}")
+        for n_threads in threads:
+            nb.set_num_threads(n_threads)
+            cases = (
+                (f"fully wet {args.size}^2", build_case(args.size, args.dtype)[1]),
+                (f"{4 * args.size}^2, 10 m release", build_small_release(4 * args.size)[1]),
+            )
+            for name, flow in cases:
+                flow.run_one_step(0.1 * flow.calc_time_step())  # compile, or load the cache
+                ratio, step = per_call_cost(flow, args.steps, args.repeats)
+                print(f"{name:>28}  {n_threads:>7}  {step:>8.4f}  {ratio:>20.3f}")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ from numba.core import caching
 
 PACKAGE = Path(__file__).resolve().parent
 #: The modules that define numba kernels, relative to the package.
-KERNEL_MODULES = ("solver/*.py", "rheology/*.py", "exchange.py")
+KERNEL_MODULES = ("solver/*.py", "rheology/*.py", "field_sync.py")
 
 
 def kernel_sources():

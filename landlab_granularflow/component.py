@@ -18,9 +18,9 @@ from landlab import RasterModelGrid
 
 from . import rheology as _rheology
 from . import terrain as _terrain
-from .exchange import count_differences
-from .exchange import count_state_differences
-from .exchange import write_state
+from .field_sync import count_differences
+from .field_sync import count_state_differences
+from .field_sync import write_state
 from .solver import ACTIVE
 from .solver import LOOPED
 from .solver import WALL
@@ -277,10 +277,6 @@ class ShallowGranularFlow(Component):
         voellmy_xi : float or array_like, optional
             Voellmy's turbulence coefficient xi, m/s^2 (one value per node
             gives a map); default 1000.
-
-        A law parameter that neither selected law takes (an angle for the
-        Pouliquen-Forterre law, say, or any of them with both laws given as
-        instances) is an error, not silently left out.
         reference_slope : float or None, optional
             Inclination of the reference plane, degrees. ``None`` (default)
             runs on the DEM itself.
@@ -301,8 +297,10 @@ class ShallowGranularFlow(Component):
             Well-balanced treatment of the bed for lakes at rest
             (reference-plane mode only: on steep DEMs it clips gravity).
         film_thickness : float or None, optional
-            Thickness below which material counts as a dry film, m; default
-            5e-4 times the thickest release, fixed at the first step.
+            Residual thickness, m: material this thin or thinner holds still
+            (velocity zero), stays in the deposit and is taken along again by
+            a flow that arrives over it. Default 5e-4 times the thickest
+            release, fixed at the first step.
         arrival_depth : float, optional
             Depth that defines the arrival time, m; the peak speed, pressure
             and momentum flux count only material deeper than this.
@@ -316,6 +314,14 @@ class ShallowGranularFlow(Component):
             float64, the arithmetic double precision): ``"float32"`` halves
             the memory of a run and its memory traffic, at the cost of
             rounding the state to about 7 significant digits every step.
+
+        Raises
+        ------
+        ValueError
+            If a parameter is out of its range, or if a law parameter is
+            given that neither selected law takes (an angle for the
+            Pouliquen-Forterre law, say, or any of them with both laws given
+            as instances): it is refused rather than silently left out.
         """
         super().__init__(grid)
         if not isinstance(grid, RasterModelGrid):
@@ -488,7 +494,7 @@ class ShallowGranularFlow(Component):
 
     @property
     def film_thickness(self):
-        """Thickness below which material counts as a dry film, m (None until set)."""
+        """Residual thickness, m: material no thicker holds still (None until set)."""
         return self._film
 
     @property

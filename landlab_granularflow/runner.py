@@ -47,8 +47,9 @@ and returns its summary.
 Output and restart
 ------------------
 With an output folder, :func:`run` writes the NetCDF file frame by frame
-(a :class:`~landlab_granularflow.io.netcdf.Recorder` with a ``path``): at
-any moment it holds every completed frame. After each frame is on disk, a
+(a :class:`~landlab_granularflow.io.Recorder` with a ``path``, advanced by
+:func:`~landlab_granularflow.driver.advance` to each output time): at any
+moment it holds every completed frame. After each frame is on disk, a
 checkpoint of the component
 (:meth:`~landlab_granularflow.ShallowGranularFlow.write_checkpoint`) is
 written next to it, ``runout.checkpoint.nc`` for ``runout.nc``. A run that
@@ -74,11 +75,12 @@ from landlab import NodeStatus
 
 from . import rheology as _rheology
 from .component import ShallowGranularFlow
+from .driver import advance
 from .io.dem import FORMAT_OF_SUFFIX
 from .io.dem import NODATA_MODES
 from .io.dem import read_dem
 from .io.dem import read_raster
-from .io.netcdf import Recorder
+from .io.recorder import Recorder
 from .outflow import OutflowTracker
 from .outflow import open_nodes
 from .outflow import outflow_by_edge
@@ -482,17 +484,20 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         recorder, checkpoint, resumed = _recorder(flow, config, folder, resume)
         resumed_from = flow.elapsed_time if resumed else None
     tracker = OutflowTracker(flow)
+
+    def at_stop():
+        # The stops are the output times and the end; the end takes no frame.
+        recorder.record_if_due()
+        tracker.update()
+        if checkpoint is not None:
+            flow.write_checkpoint(checkpoint)
+        if progress is not None:
+            progress(flow.elapsed_time, config.duration)
+
     start = time.perf_counter()
     with recorder:
-        stopped = resumed_from is not None and config.stop_at_rest and flow.at_rest
-        while not stopped and flow.elapsed_time < config.duration:
-            recorder.run(min(config.output_interval, config.duration - flow.elapsed_time))
-            tracker.update()
-            if checkpoint is not None:
-                flow.write_checkpoint(checkpoint)
-            if progress is not None:
-                progress(flow.elapsed_time, config.duration)
-            stopped = config.stop_at_rest and flow.at_rest
+        stops = recorder.stops(config.duration)
+        advance(flow, stops, callback=at_stop, stop_at_rest=config.stop_at_rest)
         wall = time.perf_counter() - start
     summary = summarize(grid, flow, released, outflow_at_node=tracker.at_node)
     summary.update(wall_time=wall, at_rest=flow.at_rest, came_to_rest=flow.came_to_rest,

@@ -39,7 +39,7 @@ def set_core(grid, values):
     return depth
 
 
-def front_position(x, h, level):
+def last_crossing(x, h, level):
     """Largest x at which the profile ``h`` crosses ``level`` (linear interpolation)."""
     last = np.nonzero(h >= level)[0][-1]
     x0, x1, h0, h1 = x[last], x[last + 1], h[last], h[last + 1]

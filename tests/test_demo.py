@@ -25,7 +25,7 @@ def test_demo_conserves_volume_and_runs_out(capsys):
     assert 150.0 < summary["runout_length"] < 330.0
     assert 10.0 < summary["max_speed"] < 60.0
     # Coulomb friction tan 22 deg: the reach angle of the deposit toe is
-    # close to, and not below, the friction angle (energy line, V8).
+    # close to, and not below, the friction angle (the energy line).
     assert 20.0 < summary["reach_angle"] < 30.0
     assert "runout length" in capsys.readouterr().out
 

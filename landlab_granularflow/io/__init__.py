@@ -18,16 +18,16 @@ from .dem import grid_from_raster
 from .dem import read_dem
 from .dem import read_raster
 from .export import export_maps
+from .files import dataset_to_grid
+from .files import read_run
+from .files import write_run
 from .georeference import CRS_FIELD
 from .georeference import Georeference
 from .georeference import georeference_of
 from .georeference import set_crs
-from .netcdf import Recorder
-from .netcdf import dataset_to_grid
-from .netcdf import read_run
-from .netcdf import run_parameters
-from .netcdf import write_run
+from .recorder import Recorder
 from .runfile import open_run
+from .schema import run_parameters
 from .vector import read_vector_file
 
 __all__ = [

@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .files import read_run
 from .georeference import Georeference
 from .georeference import same_crs
-from .netcdf import HAZARD_VARIABLES
-from .netcdf import read_run
+from .schema import HAZARD_VARIABLES
 
 #: The maps of a run (y, x) that post-processing reads: the hazard maps and the deposit.
 RUN_MAPS = (*HAZARD_VARIABLES, "final_depth")

@@ -140,7 +140,7 @@ class MuI(EarthPressure, name="mu_i"):
         0.5 % of ``mu`` where ``|gamma| > 10 gamma_eps``. The default 1e-3
         is at least 30 times below the in-plane rates of field flows
         (``|gamma| = 2 du/dx``: 0.06 1/s for 30 m/s over 1 km, 0.1-0.2 1/s
-        for the spreading cap of spec V3) and far below those of laboratory
+        for the spreading parabolic cap) and far below those of laboratory
         chutes (1-10 1/s), so it works at both scales; near-rigid parts of a
         flow get ``K`` near 1.
     pressure_iterations : int, optional

@@ -86,7 +86,7 @@ def test_component_keywords_reach_the_laws_that_take_them():
 
 
 def test_voellmy_steady_speed_check_value():
-    """V9: mu 0.2, xi 500, theta 30, h 2 m gives 18.0775 m/s."""
+    """Voellmy's steady speed: mu 0.2, xi 500, theta 30, h 2 m gives 18.0775 m/s."""
     law = Voellmy(basal_friction_angle=degrees(0.2), voellmy_xi=500.0)
     assert law.steady_speed(2.0, 30.0) == pytest.approx(18.0775, abs=5e-5)
     assert law.steady_speed(2.0, 10.0) == 0.0  # tan(10 deg) < 0.2: no flow
@@ -273,7 +273,7 @@ def mu_i_friction(h, load, *, mu_s=TAN1, mu_2=TAN2, i_0=0.279, d=0.5e-3, phi=0.6
                                (28, 0.37408, 0.24121)],
 )  # fmt: skip
 def test_mu_i_steady_check_values(slope, inertial, speed):
-    """V9: Jop glass beads, phi_s = 0.6, h = 5 mm."""
+    """The mu(I) steady flow of Jop's glass beads, phi_s = 0.6, h = 5 mm."""
     law = MuIFriction()
     assert law.steady_inertial_number(slope) == pytest.approx(inertial, abs=5e-6)
     assert law.steady_speed(5e-3, slope) == pytest.approx(speed, abs=5e-6)

@@ -1,4 +1,4 @@
-"""Earth-pressure closures against tabulated values (V11)."""
+"""Earth-pressure closures against tabulated values."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""V11: Hungr's strain-dependent K moves between K_a and K_p over fixed strains."""
+"""Hungr's strain-dependent K moves between K_a and K_p over fixed strains."""
 
 import numpy as np
 import pytest

@@ -11,7 +11,7 @@ mu_s) / Delta_mu``::
 
 Splitting the integrand as ``1 + 1 / ((1 - d) (H^{3/2} - 1))`` and the
 second part in partial fractions of ``s = sqrt(H)`` gives the closed form of
-:func:`front_position`.
+:func:`front_distance`.
 """
 
 import numpy as np
@@ -22,12 +22,12 @@ def front_slope(thickness_ratio, d):
     return 1.0 - 1.0 / (d + np.asarray(thickness_ratio) ** 1.5 * (1.0 - d))
 
 
-def front_position(thickness_ratio, d):
+def front_distance(thickness_ratio, d):
     """``X(H) - X(0)``: where the front reaches ``H = h / h_inf``, for ``0 <= H < 1``.
 
     Examples
     --------
-    >>> round(float(front_position(0.5, 0.3)), 5)
+    >>> round(float(front_distance(0.5, 0.3)), 5)
     -0.34562
     """
     h = np.asarray(thickness_ratio, dtype=float)
@@ -44,7 +44,7 @@ def _antiderivative(h, d):
     ) / (d - 1.0)
 
 
-def front_position_by_quadrature(thickness_ratio, d, points=64):
+def front_distance_by_quadrature(thickness_ratio, d, points=64):
     """``X(H) - X(0)`` as ``int_0^H dH' / (dH/dX)``, by Gauss-Legendre in ``sqrt(H')``.
 
     The substitution ``H' = s^2`` makes the integrand ``2 s / (dH/dX)``

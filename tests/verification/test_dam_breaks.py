@@ -1,4 +1,4 @@
-"""V1 Ritter dry dam break and V2 Mangeney et al. (2000) dam break on an incline.
+"""Ritter's dry dam break and the Mangeney et al. (2000) dam break on an incline.
 
 Reference solutions: Ritter (1892), Z. VDI 36:947 (see SWASHES, Delestre et
 al. 2013, doi:10.1002/fld.3741); Mangeney, Heinrich & Roche (2000), Pure
@@ -12,7 +12,7 @@ from landlab_granularflow import ShallowGranularFlow
 from tests.helpers import G
 from tests.helpers import centre_line
 from tests.helpers import channel
-from tests.helpers import front_position
+from tests.helpers import last_crossing
 from tests.helpers import run_to
 from tests.helpers import set_core
 
@@ -37,7 +37,7 @@ def test_ritter_fixed_point_and_front():
     x, h = ritter_run(0.05)
     # h(0, t) = 4 h0 / 9 for all t; x(h = 0.1 h0) = t c0 (2 - 3 sqrt(0.1)) = 3.2928 m.
     assert np.interp(0.0, x, h) == pytest.approx(4.0 / 9.0, abs=2e-3)
-    assert front_position(x, h, 0.1) == pytest.approx(3.29282, abs=0.05)
+    assert last_crossing(x, h, 0.1) == pytest.approx(3.29282, abs=0.05)
     # the rarefaction head has reached -c0 t = -3.1321 m and no further
     assert np.interp(-3.0, x, h) < 0.999
     assert np.interp(-4.0, x, h) == pytest.approx(1.0, abs=1e-3)
@@ -87,7 +87,7 @@ def test_mangeney_front_and_profiles(dx):
     }
     for t, x, h, u in mangeney_run(dx, sorted(reference)):
         x_front, h_0, u_0, u_res = reference[t]
-        assert front_position(x, h, 0.1) == pytest.approx(x_front, abs=1.5 * dx)
+        assert last_crossing(x, h, 0.1) == pytest.approx(x_front, abs=1.5 * dx)
         # The initial jump is smeared over a few cells: tolerance proportional to dx (m).
         assert np.interp(0.0, x, h) == pytest.approx(h_0, rel=0.15 * dx)
         assert np.interp(0.0, x, u) == pytest.approx(u_0, rel=0.15 * dx)

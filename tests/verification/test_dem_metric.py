@@ -64,7 +64,8 @@ def test_oblique_plane_m2(azimuth):
 
 
 def cap_on_slope(dem, dx):
-    """V3 case A: in reference-plane mode, or on the tilted DEM with mapped coordinates."""
+    """The parabolic cap, case A: in reference-plane mode, or on the tilted DEM with
+    mapped coordinates."""
     grid = channel(-25.0, 100.0, dx)
     if dem:
         grid.at_node["topographic__elevation"][:] = -np.tan(THETA) * grid.x_of_node

@@ -1,4 +1,4 @@
-"""V12 invariants and well-balancing: mass, symmetry, positivity, lake at rest."""
+"""Invariants and well-balancing: mass, symmetry, positivity, lake at rest."""
 
 import numpy as np
 import pytest
@@ -153,7 +153,7 @@ def test_open_boundaries_never_import_material():
 
 
 def test_uniform_layer_on_a_periodic_incline_stays_uniform():
-    # V6/V7 onset on an endless incline: no ends, so the layer stays uniform
+    # Onset of sliding on an endless incline: no ends, so the layer stays uniform
     # and accelerates at g (sin 30 - cos 30 tan 20) = 1.81281 m/s^2.
     grid = periodic_channel(40, 0.5)
     grid.at_node["granular_flow__depth"][grid.core_nodes] = 0.4

@@ -12,7 +12,7 @@ import pytest
 from landlab_granularflow import ShallowGranularFlow
 from tests.helpers import centre_line
 from tests.helpers import channel
-from tests.helpers import front_position
+from tests.helpers import last_crossing
 from tests.helpers import second_moment_length
 from tests.helpers import set_core
 from tests.verification.test_dam_breaks import ritter_depth
@@ -52,8 +52,8 @@ def test_float32_dam_break_matches_float64():
     error = np.sum(np.abs(single - ritter_depth(x, 1.0))) * 0.05
     reference = np.sum(np.abs(double - ritter_depth(x, 1.0))) * 0.05
     assert error == pytest.approx(reference, rel=1e-3)
-    assert front_position(x, single, 0.1) == pytest.approx(
-        front_position(x, double, 0.1), abs=1e-4
+    assert last_crossing(x, single, 0.1) == pytest.approx(
+        last_crossing(x, double, 0.1), abs=1e-4
     )
 
 

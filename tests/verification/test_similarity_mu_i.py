@@ -1,4 +1,4 @@
-"""V3 parabolic cap (Savage & Hutter 1989) with the mu(I) closure at constant mu.
+"""The parabolic cap (Savage & Hutter 1989) with the mu(I) closure at constant mu.
 
 Reference: Savage & Hutter 1989 (doi:10.1017/S0022112089000340). The cap
 extends everywhere (``du/dx = dL/dt / L > 0``, ``c = s = 0``), so the mu(I)

@@ -1,11 +1,11 @@
-"""V9 steady uniform flows and V10 travelling fronts of the basal friction laws.
+"""Steady uniform flows and travelling fronts of the basal friction laws.
 
-References: V9 (Voellmy ``u = sqrt(xi h (sin - mu cos))``;
+References: steady flows (Voellmy ``u = sqrt(xi h (sin - mu cos))``;
 Pouliquen-Forterre flow rule ``Fr = beta h / h_stop(theta)``; mu(I) Bagnold
-speed) and V10 (front shape of depth-averaged mu(I) friction, closed form in
+speed) and fronts (the front shape of depth-averaged mu(I) friction, closed form in
 :mod:`tests.verification.fronts`).
 
-The V9 layers lie on a periodic incline (looped ends, walled sides) in
+The steady layers lie on a periodic incline (looped ends, walled sides) in
 reference-plane mode, so they stay uniform and only the friction law
 decides their speed; one test repeats them on a DEM plane.
 """
@@ -20,10 +20,10 @@ from landlab_granularflow.rheology.basal import Voellmy
 from tests.helpers import G
 from tests.helpers import centre_line
 from tests.helpers import channel
-from tests.helpers import front_position
+from tests.helpers import last_crossing
 from tests.helpers import periodic_channel
-from tests.verification.fronts import front_position as front_shape
-from tests.verification.fronts import front_position_by_quadrature
+from tests.verification.fronts import front_distance
+from tests.verification.fronts import front_distance_by_quadrature
 
 #: The Voellmy case: mu = 0.2, xi = 500 m/s^2.
 VOELLMY = Voellmy(basal_friction_angle=np.degrees(np.arctan(0.2)), voellmy_xi=500.0)
@@ -63,7 +63,7 @@ def layer_speed(grid, thickness):
     ids=["voellmy", "pouliquen_forterre", "mu_i_22", "mu_i_25", "mu_i_28"],
 )  # fmt: skip
 def test_layer_from_rest_reaches_the_steady_speed(law, thickness, slope, spec_speed, duration, dx):
-    """V9: released at rest, the layer's speed converges to the law's steady speed.
+    """Released at rest, the layer's speed converges to the law's steady speed.
 
     The scheme's steady state is exact (the friction step removes gravity's
     push exactly at the steady speed), so what is left after ``duration`` is
@@ -81,7 +81,7 @@ def test_layer_from_rest_reaches_the_steady_speed(law, thickness, slope, spec_sp
 
 
 def test_pouliquen_layer_keeps_its_flow_rule_froude_number():
-    """V9, PF at 29 degrees: Fr = beta h / h_stop = 1.0200 once steady."""
+    """Pouliquen-Forterre at 29 degrees: Fr = beta h / h_stop = 1.0200 once steady."""
     grid, flow = uniform_layer(PouliquenForterre(), 3.19914e-3, 29.0, 0.05, speed=0.1)
     flow.run_one_step(4.0)
     froude = layer_speed(grid, 3.19914e-3) / np.sqrt(G * np.cos(np.radians(29.0)) * 3.19914e-3)
@@ -90,7 +90,7 @@ def test_pouliquen_layer_keeps_its_flow_rule_froude_number():
 
 @pytest.mark.parametrize("ratio", [0.8, 1.5])
 def test_pouliquen_layer_thinner_than_h_stop_stops(ratio):
-    """V9: on 26 degrees (h_stop = 1.214 mm) a layer launched at 5 cm/s stops
+    """On 26 degrees (h_stop = 1.214 mm) a layer launched at 5 cm/s stops
     exactly if thinner than h_stop, and otherwise settles on the flow rule
     (1.5 h_stop: Fr = 1.5 beta, u = 0.204 sqrt(g cos(26) h) = 2.5845 cm/s)."""
     law = PouliquenForterre()
@@ -120,7 +120,7 @@ def test_pouliquen_layer_thinner_than_h_stop_stops(ratio):
     ids=["voellmy", "pouliquen_forterre", "mu_i"],
 )  # fmt: skip
 def test_steady_speed_on_a_dem_plane(law, thickness, slope, duration, length, dx):
-    """V9 in DEM mode (form B on a horizontal raster): the same steady flows.
+    """In DEM mode (form B on a horizontal raster): the same steady flows.
 
     The depth field is the bed-normal thickness h and the laws see the 3-D
     speed ``|u_h| / cos(theta)``. A closed channel the layer fills, looked at
@@ -138,7 +138,7 @@ def test_steady_speed_on_a_dem_plane(law, thickness, slope, duration, length, dx
     np.testing.assert_allclose(speed, law.steady_speed(thickness, slope), rtol=1e-4)
 
 
-# --- V10 ---------------------------------------------------------------------
+# --- travelling fronts ---------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -146,10 +146,10 @@ def test_steady_speed_on_a_dem_plane(law, thickness, slope, duration, length, dx
                                   (0.95, -2.21062)],
 )  # fmt: skip
 def test_front_shape_check_values(thickness_ratio, position):
-    """V10, d = 0.3: the closed form X(H) - X(0) and its quadrature."""
-    assert front_shape(thickness_ratio, 0.3) == pytest.approx(position, abs=5e-6)
-    assert front_position_by_quadrature(thickness_ratio, 0.3) == pytest.approx(
-        front_shape(thickness_ratio, 0.3), abs=1e-10
+    """d = 0.3: the closed form X(H) - X(0) and its quadrature."""
+    assert front_distance(thickness_ratio, 0.3) == pytest.approx(position, abs=5e-6)
+    assert front_distance_by_quadrature(thickness_ratio, 0.3) == pytest.approx(
+        front_distance(thickness_ratio, 0.3), abs=1e-10
     )
 
 
@@ -187,13 +187,13 @@ def simulated_front(cells_per_length, d=0.3, thickness=0.01, layer_lengths=15.0,
         x, h = centre_line(grid)
         # the uniform flow behind the front is still undisturbed
         assert h.max() == pytest.approx(thickness, rel=1e-3)
-        fronts.append(front_position(x, h, 0.5 * thickness))
-    shape = [front_position(x, h, level * thickness) - fronts[-1] for level in LEVELS]
+        fronts.append(last_crossing(x, h, 0.5 * thickness))
+    shape = [last_crossing(x, h, level * thickness) - fronts[-1] for level in LEVELS]
     return (fronts[-1] - fronts[0]) / ((times[-1] - times[0]) * length), np.array(shape) / length
 
 
 def test_mu_i_front_travels_with_the_analytic_shape():
-    """V10: the step front relaxes to the travelling shape X(H) of d = 0.3.
+    """The step front relaxes to the travelling shape X(H) of d = 0.3.
 
     At 64 cells per length scale l (l = 12.7 cm for h_inf = 1 cm) the front
     moves at u_0 to 0.2 % and its shape is within 0.02 l of X(H) from H =
@@ -202,7 +202,7 @@ def test_mu_i_front_travels_with_the_analytic_shape():
     cells). A friction with I proportional to u / h instead of u / h^{3/2}
     would be 0.12 l to 0.66 l off.
     """
-    expected = front_shape(LEVELS, 0.3) - front_shape(0.5, 0.3)
+    expected = front_distance(LEVELS, 0.3) - front_distance(0.5, 0.3)
     speed, shape = simulated_front(64)
     assert speed == pytest.approx(1.0, abs=2e-3)
     fine = np.abs(shape - expected).max()

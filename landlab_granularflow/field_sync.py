@@ -1,4 +1,4 @@
-"""Fast exchange between the component's fields and the solver's state.
+"""Keeping the component's fields and the solver's state in step.
 
 A call of :meth:`ShallowGranularFlow.run_one_step` must read the fields in
 case a driver changed them and write them back afterwards. On a large DEM

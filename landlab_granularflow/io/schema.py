@@ -1,0 +1,328 @@
+"""The layout of a run's dataset: variable names, attributes, coordinates, parameters, CRS.
+
+Everything here builds the pieces of the :class:`xarray.Dataset` that
+:meth:`~landlab_granularflow.io.recorder.Recorder.to_dataset` gathers, or
+reads them back (:func:`run_parameters`); nothing steps a component or
+touches a file.
+
+Layout of a dataset
+-------------------
+Dimensions ``time`` (unlimited on disk), ``y`` and ``x``; ``x`` and ``y``
+are the node coordinates of the grid (ascending, m), ``time`` the simulated
+time (s) of each frame.
+
+=====================  =============  =======================================
+variable               dimensions     content
+=====================  =============  =======================================
+``depth`` ...          (time, y, x)   recorded fields, named without their
+                                      ``granular_flow__`` prefix
+``elevation``          (y, x)         ``topographic__elevation``, m
+``node_status``        (y, x)         Landlab's node status (CF flags)
+``max_depth`` ...      (y, x)         the hazard maps of the component
+                                      (``max_depth``, ``max_speed``,
+                                      ``max_pressure``,
+                                      ``max_momentum_flux``,
+                                      ``arrival_time``); ``arrival_time`` is
+                                      NaN (the ``_FillValue``) where the
+                                      flow never arrived
+``final_depth``        (y, x)         depth when the dataset was made, m
+``parameter_<name>``   (y, x)         run parameters that are maps
+``crs``                ()             grid mapping, where a CRS is known
+=====================  =============  =======================================
+
+Every field and map has ``units`` and ``long_name`` (a parameter map has
+units where its name tells them: angles in degree, Voellmy's xi in m s-2);
+variables that stand for a Landlab field name it in ``landlab_field``. Global attributes hold
+``Conventions = "CF-1.8"``, the package version, every scalar parameter as
+``parameter_<name>`` (None and booleans as the strings ``"None"``,
+``"True"``, ``"False"``), the grid's origin and spacing, and the volume
+budget. Global attributes carry no units of their own: times are s, volumes
+m3, lengths m (also listed in the ``attribute_units`` attribute).
+"""
+
+import warnings
+from datetime import UTC
+from datetime import datetime
+
+import numpy as np
+
+from ..component import ShallowGranularFlow
+from ..version import __version__
+from .georeference import names_geographic_crs
+
+#: Dataset variable of each hazard map and the Landlab field it copies.
+HAZARD_VARIABLES = {
+    name: f"granular_flow__{name}"
+    for name in ("max_depth", "max_speed", "max_pressure", "max_momentum_flux", "arrival_time")
+}
+#: Prefix of the component's field names, left out of the variable names.
+FIELD_PREFIX = "granular_flow__"
+#: Prefix of the global attributes and variables that hold run parameters.
+PARAMETER_PREFIX = "parameter_"
+#: Units of the global attributes that are physical quantities.
+ATTRIBUTE_UNITS = {
+    "recording_start_time": "s",
+    "elapsed_time": "s",
+    "output_interval": "s",
+    "released_volume": "m3",
+    "final_volume": "m3",
+    "outflow_volume": "m3",
+    "grid_dx": "m",
+    "grid_dy": "m",
+    "grid_x_of_lower_left": "m",
+    "grid_y_of_lower_left": "m",
+}
+#: The topography field, written once as the ``elevation`` map.
+ELEVATION_FIELD = "topographic__elevation"
+_DEPTH = "granular_flow__depth"
+_STATUS_FLAGS = (0, 1, 2, 3, 4)
+_STATUS_MEANINGS = "core fixed_value fixed_gradient looped closed"
+
+
+def variable_name(field):
+    """Name of the dataset variable that records a Landlab field.
+
+    Examples
+    --------
+    >>> variable_name("granular_flow__x_velocity")
+    'x_velocity'
+    >>> variable_name("soil__thickness")
+    'soil__thickness'
+    """
+    return field[len(FIELD_PREFIX) :] if field.startswith(FIELD_PREFIX) else field
+
+
+# -- variables ----------------------------------------------------------------
+
+
+def field_attributes(grid, field):
+    """``units``, ``long_name`` and ``landlab_field`` of a field on the grid."""
+    info = ShallowGranularFlow._info.get(field)
+    units = grid.at_node.units.get(field) if field in grid.at_node else None
+    if units in (None, "?"):
+        units = info["units"] if info else "1"
+    return {
+        "units": units,
+        "long_name": info["doc"] if info else field.replace("__", " ").replace("_", " "),
+        "landlab_field": field,
+    }
+
+
+def map_variables(grid, mapping):
+    """The topography, node statuses, hazard maps and final deposit, (y, x)."""
+
+    def as_map(field):
+        return grid.at_node[field].reshape(grid.shape).copy()
+
+    dims = ("y", "x")
+    elevation_attrs = {
+        **field_attributes(grid, ELEVATION_FIELD),
+        "standard_name": "surface_altitude",
+    }
+    status_attrs = {
+        "long_name": "Landlab node status",
+        "units": "1",
+        "flag_values": np.array(_STATUS_FLAGS, dtype=np.int8),
+        "flag_meanings": _STATUS_MEANINGS,
+    }
+    variables = {
+        "elevation": (dims, as_map(ELEVATION_FIELD), {**elevation_attrs, **mapping}),
+        "node_status": (dims, np.asarray(grid.status_at_node, np.int8).reshape(grid.shape),
+                        {**status_attrs, **mapping}),
+    }  # fmt: skip
+    for name, field in HAZARD_VARIABLES.items():
+        variables[name] = (dims, as_map(field), {**field_attributes(grid, field), **mapping})
+    variables["arrival_time"][2]["comment"] = "NaN where the flow never arrived"
+    variables["final_depth"] = (
+        dims,
+        as_map(_DEPTH),
+        {"units": "m", "long_name": "Bed-normal thickness of the deposit at the end of the run",
+         **mapping},
+    )  # fmt: skip
+    return variables
+
+
+def coordinates(grid, times, geographic=False):
+    """The ``time``, ``x`` and ``y`` coordinates of a run on ``grid`` with frames at ``times``."""
+    axis_names = ("longitude", "latitude") if geographic else (None, None)
+    coords = {
+        "time": ("time", times, {"units": "s", "long_name": "Simulated time", "axis": "T"}),
+    }
+    values = (grid.x_of_node.reshape(grid.shape)[0], grid.y_of_node.reshape(grid.shape)[:, 0])
+    for name, value, standard in zip(("x", "y"), values, axis_names, strict=True):
+        attrs = {"units": "m", "long_name": f"{name} coordinate of the nodes", "axis": name.upper()}
+        if geographic:
+            attrs.update(
+                standard_name=standard, units=f"degrees_{'east' if name == 'x' else 'north'}"
+            )
+        else:
+            attrs["standard_name"] = f"projection_{name}_coordinate"
+        coords[name] = (name, value.copy(), attrs)
+    return coords
+
+
+def global_attributes(flow, *, recording_start_time, output_interval, released_volume):
+    """The global attributes of a run: conventions, clock, volume budget, grid, parameters."""
+    grid = flow.grid
+    attrs = {
+        "Conventions": "CF-1.8",
+        "title": "ShallowGranularFlow run",
+        "source": f"landlab_granularflow {__version__}",
+        "landlab_granularflow_version": __version__,
+        # The recorder by the module users import it from, as every run file
+        # has named it.
+        "history": f"{datetime.now(UTC):%Y-%m-%dT%H:%M:%SZ} recorded with "
+        "landlab_granularflow.io.netcdf.Recorder",
+        "recording_start_time": recording_start_time,
+        "elapsed_time": flow.elapsed_time,
+        "output_interval": "None" if output_interval is None else output_interval,
+        "released_volume": released_volume,
+        "final_volume": flow.total_volume,
+        "outflow_volume": flow.volume_outflow,
+        "grid_dx": float(grid.dx),
+        "grid_dy": float(grid.dy),
+        "grid_x_of_lower_left": float(grid.xy_of_lower_left[0]),
+        "grid_y_of_lower_left": float(grid.xy_of_lower_left[1]),
+        "attribute_units": "; ".join(f"{k}: {v}" for k, v in ATTRIBUTE_UNITS.items()),
+    }
+    attrs.update(parameter_attributes(flow.parameters, grid.shape))
+    return attrs
+
+
+# -- parameters ---------------------------------------------------------------
+
+
+def _parameter_kind(value, shape):
+    """("map", 2-D array), ("array", 1-D array) or ("attr", attribute value)."""
+    if isinstance(value, (list, tuple)):
+        value = np.asarray(value)
+    if isinstance(value, np.ndarray) and value.ndim > 0:
+        if value.size == shape[0] * shape[1]:
+            return "map", value.reshape(shape).copy()
+        return "array", value.ravel().copy()
+    if isinstance(value, np.ndarray):
+        value = value.item()
+    if value is None or isinstance(value, (bool, np.bool_)):
+        return "attr", str(None if value is None else bool(value))
+    if isinstance(value, (int, np.integer)):
+        return "attr", int(value)
+    if isinstance(value, (float, np.floating)):
+        return "attr", float(value)
+    return "attr", str(value)
+
+
+def _parameter_units(name):
+    if name.endswith(("angle", "slope")):
+        return "degree"
+    if name.endswith("xi"):
+        return "m s-2"
+    return None
+
+
+def parameter_attributes(parameters, shape):
+    """The scalar run parameters as ``parameter_<name>`` global attributes."""
+    attrs = {}
+    for key, value in parameters.items():
+        kind, converted = _parameter_kind(value, shape)
+        if kind == "attr":
+            attrs[PARAMETER_PREFIX + key] = converted
+    return attrs
+
+
+def parameter_variables(parameters, shape, mapping):
+    """The run parameters that are arrays, as ``parameter_<name>`` variables."""
+    variables = {}
+    for key, value in parameters.items():
+        kind, array = _parameter_kind(value, shape)
+        if kind == "attr":
+            continue
+        name = PARAMETER_PREFIX + key
+        attrs = {"long_name": f"Run parameter {key}", "parameter": key}
+        units = _parameter_units(key)
+        if units is not None:
+            attrs["units"] = units
+        if kind == "map":
+            variables[name] = (("y", "x"), array, {**attrs, **mapping})
+        else:
+            variables[name] = ((f"{name}_index",), array, attrs)
+    return variables
+
+
+def run_parameters(ds):
+    """The run parameters stored in a dataset, as a dict like ``flow.parameters``.
+
+    Scalars come from the ``parameter_<name>`` global attributes (the strings
+    ``"None"``, ``"True"`` and ``"False"`` become None and booleans), maps
+    from the variables that carry a ``parameter`` attribute (as arrays of
+    one value per node, in node order).
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> ds = xr.Dataset(attrs={"parameter_cfl": 0.4, "parameter_reference_slope": "None"})
+    >>> run_parameters(ds)
+    {'cfl': 0.4, 'reference_slope': None}
+    """
+    words = {"None": None, "True": True, "False": False}
+    parameters = {}
+    for name, value in ds.attrs.items():
+        if name.startswith(PARAMETER_PREFIX):
+            key = name[len(PARAMETER_PREFIX) :]
+            if isinstance(value, str):
+                value = words.get(value, value)
+            elif isinstance(value, np.generic):
+                value = value.item()
+            parameters[key] = value
+    for variable in ds.data_vars.values():
+        if "parameter" in variable.attrs:
+            parameters[variable.attrs["parameter"]] = variable.values.ravel().copy()
+    return parameters
+
+
+# -- coordinate reference system ----------------------------------------------
+
+
+def _as_pyproj(crs):
+    try:
+        import pyproj
+    except ImportError:
+        return None
+    try:
+        return pyproj.CRS.from_user_input(crs)
+    except pyproj.exceptions.CRSError as error:
+        raise ValueError(
+            f"crs is not a coordinate reference system pyproj knows: {crs!r}"
+        ) from error
+
+
+def is_geographic(crs):
+    """True if ``crs`` is in degrees of longitude and latitude (False for None)."""
+    if crs is None:
+        return False
+    parsed = _as_pyproj(crs)
+    if parsed is not None:
+        return bool(parsed.is_geographic)
+    return names_geographic_crs(str(crs))
+
+
+def crs_variable(crs):
+    """The ``crs`` grid-mapping variable (a scalar with CF attributes), or None."""
+    if crs is None:
+        return None
+    parsed = _as_pyproj(crs)
+    if parsed is None:
+        if not isinstance(crs, str):
+            raise ValueError(
+                f"without pyproj, crs must be a WKT or 'EPSG:<code>' string (got {crs!r})"
+            )
+        is_code = crs.strip().upper().startswith("EPSG:")
+        attrs = {"epsg_code": crs.strip()} if is_code else {"crs_wkt": crs, "spatial_ref": crs}
+    else:
+        with warnings.catch_warnings():
+            # Some projections lose a parameter in CF terms; crs_wkt keeps it.
+            warnings.simplefilter("ignore", UserWarning)
+            cf = parsed.to_cf()
+        attrs = {k: v for k, v in cf.items() if v is not None}
+        attrs["spatial_ref"] = attrs.get("crs_wkt", parsed.to_wkt())
+    attrs["landlab_crs"] = crs if isinstance(crs, str) else parsed.to_string()
+    return ((), np.int32(0), attrs)
