@@ -1,7 +1,7 @@
-"""V6 sliding centre of mass and V7 static piles (projection friction and lock).
+"""The sliding centre of mass and static piles (projection friction and lock).
 
-References: V6 (x_c = x_c0 + 1/2 g (sin(theta) - mu
-cos(theta)) t^2 for any K) and V7 (AvaFrame's flat-plane test analogue; the
+References: the sliding mass (x_c = x_c0 + 1/2 g (sin(theta) - mu
+cos(theta)) t^2 for any K) and static piles (AvaFrame's flat-plane test analogue; the
 static-face lock).
 """
 
@@ -22,7 +22,7 @@ def test_centre_of_mass_acceleration(rheology):
     """theta = 30, mu = tan 20: acceleration 1.81281 m/s^2, x(2 s) - x(0) = 3.6256 m.
 
     The cap is thin enough (tan(theta) - mu > 2 K H0 / L0) that its rear
-    never moves up-slope, the condition under which V6 is exact.
+    never moves up-slope, the condition under which that law is exact.
     """
     grid = RasterModelGrid((41, 141), xy_spacing=0.25, xy_of_lower_left=(-10.0, -5.0))
     grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
@@ -73,7 +73,12 @@ def flat_heap(rheology, surface_slope, reference_slope):
 
 @pytest.mark.parametrize(
     "rheology, surface_slope, reference_slope",
-    [("hydraulic", 0.3, 0.0), ("hydraulic", 0.3, None), ("savage_hutter", 0.2, None)],
+    [
+        ("hydraulic", 0.3, 0.0),
+        ("hydraulic", 0.3, None),
+        ("savage_hutter", 0.2, None),
+        ("savage_hutter", 0.6, None),  # 0.6 K_act = 0.42 < tan 25 = 0.47
+    ],
 )
 def test_static_heap_stays_exactly_at_rest(rheology, surface_slope, reference_slope):
     """|grad h| K_rest < tan(delta): no motion and no slumping in 1000 steps."""
@@ -88,14 +93,21 @@ def test_static_heap_stays_exactly_at_rest(rheology, surface_slope, reference_sl
 
 
 def test_steep_heap_slumps():
-    """A heap steeper than the internal friction angle of 35 degrees cannot rest:
-    no lateral stress between Savage-Hutter's limits holds it, as 0.8 K_act =
-    0.56 > tan 25 (K_act = 0.705 for phi = 35, delta = 25). A heap of 0.3
-    would rest: 0.3 K_act < tan 25."""
+    """A heap steeper than Savage-Hutter's limit at rest cannot rest.
+
+    The least lateral stress a Mohr-Coulomb mass at rest can carry is the
+    active one, so on a flat bed it rests while ``K_act |grad h| <= tan(delta)``:
+    up to a surface slope of tan 25 / K_act = 0.661 (K_act = 0.705 for phi =
+    35, delta = 25). On the grid the steepest difference between nodes at the
+    heap's margin is gentler than its surface slope there, and the discrete
+    limit lies between 0.68 (rests) and 0.70 (slumps, measured). A heap of
+    0.8 slumps; one of 0.6 rests (``test_static_heap_stays_exactly_at_rest``).
+    """
     grid, flow = flat_heap("savage_hutter", 0.8, None)
     initial = grid.at_node["granular_flow__depth"].copy()
     flow.run_one_step(0.2)
-    assert np.abs(grid.at_node["granular_flow__depth"] - initial).max() > 1e-3
+    assert not flow.at_rest
+    assert np.abs(grid.at_node["granular_flow__depth"] - initial).max() > 1e-2
 
 
 def inclined_layer(slope, reference):

@@ -1,4 +1,4 @@
-"""V3 parabolic cap (Savage & Hutter 1989) and V4 spreading paraboloid.
+"""The parabolic cap (Savage & Hutter 1989) and the spreading paraboloid.
 
 Reference: Savage & Hutter 1989 (doi:10.1017/S0022112089000340; the
 dimensional form verified by substitution). The cap is exact for any spatially
@@ -35,7 +35,7 @@ class ConstantK(EarthPressure):
 
 
 def cap_time(length, k, slope, h0, l0):
-    """t(L) of the cap's half-length (V3)."""
+    """t(L) of the cap's half-length."""
     c = np.sqrt(4.0 * k * G * np.cos(np.radians(slope)) * h0)
     return (np.sqrt(length * (length - l0)) + l0 * np.arccosh(np.sqrt(length / l0))) / c
 
@@ -102,8 +102,10 @@ def test_cap_savage_hutter():
         assert centre == pytest.approx(x_c, rel=5e-4, abs=0.01)
         # The thin tips are compressed by numerical diffusion and turn passive,
         # which lengthens the second-moment L by up to 2 %; the height of the
-        # cap, set by the K of its bulk, is accurate to 1.1 % (at 8 s: -1.01 %,
-        # -0.95 % before residual layers were held at rest).
+        # cap is accurate to 1.1 % at this spacing (at 8 s: -1.01 %). It does
+        # not converge: at dx = 0.05 it is -3.1 % at 8 s, because the sharp
+        # switch turns single cells of the slowly spreading bulk passive, and
+        # a passive cell's larger pressure force compresses the cell ahead.
         assert height == pytest.approx(ref_height, rel=0.011)
         assert length == pytest.approx(ref_length, rel=0.02)
 
@@ -123,7 +125,8 @@ def test_cap_frictionless_spreading_case_b():
 
 
 def test_paraboloid_2d():
-    """V4: a(t) = sqrt(a0^2 + 2 K g H0 t^2), H = H0 a0^2 / a^2 (K = 1, theta = 0)."""
+    """The spreading paraboloid: a(t) = sqrt(a0^2 + 2 K g H0 t^2), H = H0 a0^2 / a^2
+    (K = 1, theta = 0)."""
     grid = RasterModelGrid((161, 161), xy_spacing=0.25, xy_of_lower_left=(-20.0, -20.0))
     grid.add_zeros("topographic__elevation", at="node")
     grid.add_zeros("granular_flow__depth", at="node")
@@ -149,7 +152,7 @@ def test_paraboloid_2d():
 
 
 def test_second_order_on_smooth_parts():
-    """V12: K = 1, delta = 0, theta = 0, the spreading cap converges at second
+    """K = 1, delta = 0, theta = 0, the spreading cap converges at second
     order in depth and velocity away from its edges (u = x dL/dt / L)."""
     t = cap_time(15.0, 1.0, 0.0, 1.0, 10.0)
     spreading = np.sqrt(4.0 * G * (1.0 - 10.0 / 15.0))
@@ -174,9 +177,9 @@ def test_second_order_on_smooth_parts():
 
 
 def test_cap_with_hungr_spreads_as_an_active_cap():
-    """V3 case A with Hungr's K: the spreading cap softens from K = 1 to K_a within
+    """The cap, case A, with Hungr's K: the spreading cap softens from K = 1 to K_a within
     2.5 % strain, so it spreads a little more than the constant-K_a cap and much
-    less than a K = 1 cap; the centre of mass is independent of K (V6)."""
+    less than a K = 1 cap; the centre of mass is independent of K (as for the sliding mass)."""
     law = Hungr(internal_friction_angle=35.0, basal_friction_angle=25.0)
     (centre, length, height), = cap_run(law, 0.1, [5.0])
     hydrostatic = brentq(lambda L: cap_time(L, 1.0, 35.0, 1.0, 20.0) - 5.0, 20.01, 60.0)
