@@ -15,9 +15,6 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import settings
-from hypothesis import strategies as st
 from landlab import RasterModelGrid
 
 from landlab_granularflow import ShallowGranularFlow
@@ -169,31 +166,25 @@ def test_residual_layer_is_taken_along_by_a_flow():
     assert flow.total_volume == pytest.approx(released, rel=1e-12)
 
 
-#: Bound on the time a deposit in a random basin takes to come to rest, s. A
-#: small release that ends on the flank, at the foot of a bump, can take
-#: 150 s: its edge creeps down the flank as it settles (seed 175, 32 degree
-#: flanks, radius 10 m, 1 m thick, hydraulic).
+#: Bound on the time a deposit in a random basin takes to come to rest, s.
+#: The twelve drawn basins come to rest within 0.2 - 65.6 s (those with
+#: flanks under 31 degrees are gentler than the friction angle where the
+#: release lies, and never move); a small release at the foot of a bump
+#: (seed 175, 32 degree flanks, radius 10 m, 1 m thick, hydraulic) takes
+#: 43.6 s, its edge creeping down the flank as it settles (measured).
 REST_BOUND = 300.0
 
 
-def between(low, high):
-    return st.floats(low, high, allow_nan=False, allow_infinity=False)
+def basin_comes_to_rest(seed, flank, radius, thickness, rheology):
+    """Release on the flank of a closed basin; assert that it comes to rest.
 
-
-# Derandomised, so that a CI run sees the examples the last one did.
-@settings(max_examples=6, deadline=None, derandomize=True)
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    flank=between(30.0, 40.0),
-    radius=between(10.0, 25.0),
-    thickness=between(0.5, 4.0),
-    rheology=st.sampled_from(["hydraulic", "savage_hutter"]),
-)
-def test_deposits_in_random_closed_basins_come_to_rest(seed, flank, radius, thickness, rheology):
-    """Closed basins (41 x 41 nodes of 5 m) whose floor is gentler than the
-    friction angle of 22 degrees and whose flanks rise at 30-40 degrees, with
-    random bumps of up to 2 m; a release on a flank comes to rest within
-    :data:`REST_BOUND`, with the mass conserved to round-off and h >= 0."""
+    The basin is 41 x 41 nodes of 5 m: a hyperboloid whose floor is gentler
+    than the friction angle of 22 degrees and whose flanks rise at ``flank``
+    degrees, with four random bumps of up to 2 m (drawn with ``seed``, as
+    are the stretch of the basin and where on the flank the release lies).
+    The deposit must come to rest within :data:`REST_BOUND`, with the mass
+    conserved to round-off and h >= 0.
+    """
     rng = np.random.default_rng(seed)
     grid = RasterModelGrid((41, 41), xy_spacing=5.0, xy_of_lower_left=(-100.0, -100.0))
     x, y = grid.x_of_node, grid.y_of_node
@@ -222,8 +213,21 @@ def test_deposits_in_random_closed_basins_come_to_rest(seed, flank, radius, thic
     assert flow.total_volume == pytest.approx(released, rel=1e-12)
 
 
-def test_a_small_release_at_the_foot_of_a_bump_comes_to_rest():
-    """The slowest basin hypothesis found (see :data:`REST_BOUND`)."""
-    test_deposits_in_random_closed_basins_come_to_rest.hypothesis.inner_test(
-        seed=175, flank=32.0, radius=10.0, thickness=1.0, rheology="hydraulic"
+# Drawn from numpy with fixed seeds rather than by hypothesis: hypothesis
+# also draws from the constants of the modules a run has imported, so its
+# examples changed with the set of tests run and with every new module.
+@pytest.mark.parametrize("draw", range(12))
+def test_deposits_in_random_closed_basins_come_to_rest(draw):
+    rng = np.random.default_rng([2026, draw])
+    basin_comes_to_rest(
+        seed=int(rng.integers(0, 2**32 - 1)),
+        flank=rng.uniform(30.0, 40.0),
+        radius=rng.uniform(10.0, 25.0),
+        thickness=rng.uniform(0.5, 4.0),
+        rheology=("hydraulic", "savage_hutter")[draw % 2],
     )
+
+
+def test_a_small_release_at_the_foot_of_a_bump_comes_to_rest():
+    """A slow basin (see :data:`REST_BOUND`)."""
+    basin_comes_to_rest(seed=175, flank=32.0, radius=10.0, thickness=1.0, rheology="hydraulic")
