@@ -5,6 +5,7 @@ statuses into plain arrays for the solver, and writes the results back into
 the fields in place.
 """
 
+import inspect
 import math
 import os
 import warnings
@@ -21,6 +22,7 @@ from . import terrain as _terrain
 from .field_sync import count_differences
 from .field_sync import count_state_differences
 from .field_sync import write_state
+from .rheology.parameters import qualified_name
 from .solver import ACTIVE
 from .solver import LOOPED
 from .solver import WALL
@@ -49,6 +51,17 @@ PEAK_FIELDS = tuple(
 CHECKPOINT_STATE = ("thickness", "qx", "qy", "u", "v", "kx", "ky")
 
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
+
+#: Units of the component's own parameters that are quantities (the laws
+#: declare theirs).
+OWN_PARAMETER_UNITS = {
+    "reference_slope": "degree",
+    "density": "kg m-3",
+    "cfl": "1",
+    "gravity": "m s-2",
+    "film_thickness": "m",
+    "arrival_depth": "m",
+}
 
 
 class ShallowGranularFlow(Component):
@@ -232,9 +245,6 @@ class ShallowGranularFlow(Component):
         *,
         rheology="savage_hutter",
         basal_friction="coulomb",
-        basal_friction_angle=None,
-        internal_friction_angle=None,
-        voellmy_xi=None,
         reference_slope=None,
         density=2000.0,
         cfl=0.4,
@@ -246,6 +256,7 @@ class ShallowGranularFlow(Component):
         arrival_depth=0.01,
         active_region=True,
         dtype="float64",
+        **law_parameters,
     ):
         """
         Parameters
@@ -265,18 +276,7 @@ class ShallowGranularFlow(Component):
             ``"pouliquen_forterre"``, ``"mu_i"`` (depth-averaged mu(I)), or a
             :class:`~landlab_granularflow.rheology.BasalFriction` instance.
             The Pouliquen-Forterre and mu(I) laws default to glass beads;
-            pass an instance for other materials.
-        basal_friction_angle : float or array_like, optional
-            Bed friction angle delta, degrees; Coulomb and Voellmy
-            ``mu = tan(delta)``, and the basal angle of the Savage-Hutter and
-            Hungr closures. One value per node gives a friction map. Default:
-            the laws' own, 20 degrees.
-        internal_friction_angle : float, optional
-            Internal friction angle phi, degrees (Savage-Hutter, Hungr);
-            default 30.
-        voellmy_xi : float or array_like, optional
-            Voellmy's turbulence coefficient xi, m/s^2 (one value per node
-            gives a map); default 1000.
+            their parameters (``zeta1``, ``grain_diameter``, ...) set others.
         reference_slope : float or None, optional
             Inclination of the reference plane, degrees. ``None`` (default)
             runs on the DEM itself.
@@ -314,14 +314,33 @@ class ShallowGranularFlow(Component):
             float64, the arithmetic double precision): ``"float32"`` halves
             the memory of a run and its memory traffic, at the cost of
             rounding the state to about 7 significant digits every step.
+        **law_parameters
+            Parameters of the laws selected by name, each passed on to every
+            one of the two that declares it (see each law's
+            ``declared_parameters``; laws given as instances take none).
+            The common ones:
+
+            ``basal_friction_angle`` : float or array_like
+                Bed friction angle delta, degrees; Coulomb and Voellmy
+                ``mu = tan(delta)``, and the basal angle of the Savage-Hutter
+                and Hungr closures. One value per node gives a friction map.
+                Default: the laws' own, 20 degrees.
+            ``internal_friction_angle`` : float
+                Internal friction angle phi, degrees (Savage-Hutter, Hungr);
+                default 30.
+            ``voellmy_xi`` : float or array_like
+                Voellmy's turbulence coefficient xi, m/s^2 (one value per
+                node gives a map); default 1000.
 
         Raises
         ------
         ValueError
-            If a parameter is out of its range, or if a law parameter is
-            given that neither selected law takes (an angle for the
-            Pouliquen-Forterre law, say, or any of them with both laws given
-            as instances): it is refused rather than silently left out.
+            If a parameter is out of its range, if a keyword is neither the
+            component's nor any law's (a misspelt name), or if a law
+            parameter is given that neither selected law takes (an angle for
+            the Pouliquen-Forterre law, say, or any of them with both laws
+            given as instances): it is refused by name rather than silently
+            left out.
         """
         super().__init__(grid)
         if not isinstance(grid, RasterModelGrid):
@@ -360,34 +379,13 @@ class ShallowGranularFlow(Component):
         if self._dtype not in (np.float64, np.float32):
             raise ValueError(f"dtype must be 'float64' or 'float32' (got {dtype!r})")
 
-        given = {
-            name: value
-            for name, value in (
-                ("basal_friction_angle", basal_friction_angle),
-                ("internal_friction_angle", internal_friction_angle),
-                ("voellmy_xi", voellmy_xi),
-            )
-            if value is not None
-        }
-        parameters = {**given, "gravity": self._gravity}
-        self._earth_pressure = _rheology.build(
-            rheology, _rheology.EarthPressure, "rheology", **parameters
+        self._earth_pressure, self._basal = _rheology.build_laws(
+            rheology,
+            basal_friction,
+            law_parameters,
+            shared={"gravity": self._gravity},
+            known=own_keywords(),
         )
-        self._basal = _rheology.build(
-            basal_friction, _rheology.BasalFriction, "basal_friction", **parameters
-        )
-        unused = set(given)
-        for choice, base in (
-            (rheology, _rheology.EarthPressure),
-            (basal_friction, _rheology.BasalFriction),
-        ):
-            unused -= _rheology.keywords_of(choice, base)
-        if unused:
-            raise ValueError(
-                f"{', '.join(sorted(unused))}: not a parameter of rheology "
-                f"{_law_name(rheology)} or basal_friction {_law_name(basal_friction)}; "
-                "leave it out, or choose laws that take it"
-            )
 
         had_arrival = grid.has_field("granular_flow__arrival_time", at="node")
         self.initialize_output_fields()
@@ -514,12 +512,16 @@ class ShallowGranularFlow(Component):
 
     @property
     def parameters(self):
-        """Every setting of the run, for metadata (rheology parameters included)."""
+        """Every setting of the run, for metadata (rheology parameters included).
+
+        A law's parameters are prefixed with ``rheology_`` or ``basal_``, unless
+        the name begins with that word (``basal_friction_angle`` of the basal
+        law, ``rheology_basal_friction_angle`` of the closure).
+        """
         return {
             "rheology": getattr(self._earth_pressure, "name", type(self._earth_pressure).__name__),
             "basal_friction": getattr(self._basal, "name", type(self._basal).__name__),
-            **{f"rheology_{k}": v for k, v in self._earth_pressure.parameters().items()},
-            **{f"basal_{k}": v for k, v in self._basal.parameters().items()},
+            **self._law_entries(lambda law: law.parameters()),
             "reference_slope": self._reference_slope,
             "density": self._density,
             "cfl": self._cfl,
@@ -531,6 +533,29 @@ class ShallowGranularFlow(Component):
             "film_thickness": self._film,
             "arrival_depth": self._arrival_depth,
         }
+
+    @property
+    def parameter_units(self):
+        """Units of the :attr:`parameters` that are physical quantities, by the same names.
+
+        Examples
+        --------
+        >>> from landlab import RasterModelGrid
+        >>> grid = RasterModelGrid((4, 4))
+        >>> _ = grid.add_zeros("topographic__elevation", at="node")
+        >>> _ = grid.add_zeros("granular_flow__depth", at="node")
+        >>> units = ShallowGranularFlow(grid, basal_friction="voellmy").parameter_units
+        >>> units["basal_voellmy_xi"], units["rheology_internal_friction_angle"]
+        ('m s-2', 'degree')
+        """
+        return {**self._law_entries(lambda law: law.parameter_units()), **OWN_PARAMETER_UNITS}
+
+    def _law_entries(self, read):
+        """``read(law)`` of both laws in one dict, each name with its law's prefix."""
+        entries = {}
+        for law, prefix in ((self._earth_pressure, "rheology"), (self._basal, "basal")):
+            entries.update({qualified_name(prefix, k): v for k, v in read(law).items()})
+        return entries
 
     def calc_time_step(self):
         """Largest stable internal step for the current state, s (inf if dry)."""
@@ -809,9 +834,20 @@ class ShallowGranularFlow(Component):
         self._synced = True
 
 
-def _law_name(choice):
-    """A law as the user chose it: its name, or the class of the instance given."""
-    return repr(choice) if isinstance(choice, str) else f"{type(choice).__name__}(...)"
+def own_keywords():
+    """The component's own keywords and their defaults (the laws' parameters aside).
+
+    Examples
+    --------
+    >>> keywords = own_keywords()
+    >>> keywords["rheology"].default, "basal_friction_angle" in keywords
+    ('savage_hutter', False)
+    """
+    return {
+        name: parameter
+        for name, parameter in inspect.signature(ShallowGranularFlow).parameters.items()
+        if parameter.kind is inspect.Parameter.KEYWORD_ONLY
+    }
 
 
 def _check_at_nodes(values, valid, name, requirement):

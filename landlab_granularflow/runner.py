@@ -21,7 +21,7 @@ paths are relative to the file::
 
     [model]                       # keywords of ShallowGranularFlow
     rheology = "savage_hutter"    # or a table: {name = "mu_i", mu_s = 0.4}
-    basal_friction_angle = 22.0
+    basal_friction_angle = 22.0   # a parameter of a law selected by name
 
     [run]
     duration = 120.0              # s, simulated
@@ -40,9 +40,9 @@ names a CRS must be in the DEM's. The summary tells how much material
 left, by side of the grid and at NoData cells, and the main exits
 (:mod:`landlab_granularflow.outflow`). :func:`load_config` checks everything before a run starts
 (unknown tables and entries, and the type and range of every entry: a
-``[model]`` entry must have the type of the component keyword's default)
-and names the file, the entry and what it must be; :func:`run` does the job
-and returns its summary.
+``[model]`` entry must be a keyword of the component or a parameter that a
+selected law declares, of the type of its default) and names the file, the
+entry and what it must be; :func:`run` does the job and returns its summary.
 
 Output and restart
 ------------------
@@ -62,7 +62,6 @@ run; a longer ``duration`` extends a finished run. Without a checkpoint
 (a run killed before its first output) the run starts from the beginning.
 """
 
-import inspect
 import math
 import time
 import tomllib
@@ -75,6 +74,7 @@ from landlab import NodeStatus
 
 from . import rheology as _rheology
 from .component import ShallowGranularFlow
+from .component import own_keywords
 from .driver import advance
 from .io.dem import FORMAT_OF_SUFFIX
 from .io.dem import NODATA_MODES
@@ -100,8 +100,6 @@ LISTED_EXITS = 3
 _RELEASE_KINDS = ("raster", "polygon", "mask")
 _DEM_FORMATS = sorted(set(FORMAT_OF_SUFFIX.values()))
 _MAPS = ("max_depth", "max_speed", "max_pressure", "arrival_time", "final_depth")
-#: The keywords that take a law: a registered name or a table with a name.
-_LAWS = {"rheology": _rheology.EarthPressure, "basal_friction": _rheology.BasalFriction}
 
 
 def _is_number(value):
@@ -318,7 +316,8 @@ def build_component_keywords(model, *, where="the configuration"):
 
     ``rheology`` and ``basal_friction`` may be strings or tables with a
     ``name`` and the class's own parameters; tables become instances. Every
-    other entry must have the type of the keyword's default (a number for
+    other entry must be a keyword of the component or a parameter that a law
+    selected by name declares, and have the type of its default (a number for
     a number or None, true or false for a boolean, a string for a string);
     the component checks the values.
 
@@ -328,29 +327,33 @@ def build_component_keywords(model, *, where="the configuration"):
     ...     "loading_strain": 0.1}, "basal_friction_angle": 25.0})
     >>> type(keywords["rheology"]).__name__, keywords["basal_friction_angle"]
     ('Hungr', 25.0)
-    >>> build_component_keywords({"friction": 20.0})
+    >>> build_component_keywords({"basal_fricton_angle": 20.0})
     Traceback (most recent call last):
     ...
-    landlab_granularflow.runner.ConfigError: the configuration: unknown model keyword(s) ...
+    landlab_granularflow.runner.ConfigError: the configuration: [model] basal_fricton_angle: ...
     >>> build_component_keywords({"density": "dense"})
     Traceback (most recent call last):
     ...
     landlab_granularflow.runner.ConfigError: the configuration: [model] density must be a number ...
     """
-    signature = inspect.signature(ShallowGranularFlow).parameters
-    accepted = set(signature) - {"grid"}
-    unknown = set(model) - accepted
-    if unknown:
-        raise ConfigError(
-            f"{where}: unknown model keyword(s) {sorted(unknown)}; "
-            f"ShallowGranularFlow takes {sorted(accepted)}"
-        )
+    own = own_keywords()
     keywords = dict(model)
     for name, value in model.items():
-        if isinstance(value, dict) and name in _LAWS:
-            keywords[name] = _instance(value, _LAWS[name], name, where)
-        else:
-            _check_model_type(name, value, signature[name].default, where)
+        if isinstance(value, dict) and name in _rheology.LAWS:
+            keywords[name] = _instance(value, _rheology.LAWS[name], name, where)
+        elif name in own:
+            _check_model_type(name, value, own[name].default, where)
+    laws = {name: keywords.get(name, own[name].default) for name in _rheology.LAWS}
+    law_parameters = [name for name in model if name not in own]
+    try:
+        _rheology.check_law_keywords(
+            laws["rheology"], laws["basal_friction"], law_parameters, known=own
+        )
+    except ValueError as error:
+        raise ConfigError(f"{where}: [model] {error}") from None
+    declared = _rheology.declarations()
+    for name in law_parameters:
+        _check_model_type(name, model[name], declared[name].default, where)
     return keywords
 
 
@@ -360,7 +363,7 @@ def _check_model_type(name, value, default, where):
         valid, description = isinstance(value, bool), "true or false"
     elif isinstance(default, str):
         valid = isinstance(value, str)
-        description = "a name or a table with a name" if name in _LAWS else "a string"
+        description = "a name or a table with a name" if name in _rheology.LAWS else "a string"
     else:  # a number, or None for an optional number
         valid, description = _is_number(value), "a number"
     if not valid:

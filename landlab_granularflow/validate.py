@@ -29,7 +29,7 @@ def angle_in_degrees(value, name, upper=90.0):
     ...
     ValueError: phi must be an angle in degrees in [0, 90) (got 95.0)
     """
-    angle = np.asarray(value, dtype=float)
+    angle = _floats(value, name, "a finite angle in degrees")
     if angle.ndim > 1:
         angle = angle.ravel()
     if angle.size == 0 or not np.all(np.isfinite(angle)):
@@ -53,8 +53,20 @@ def positive(value, name):
     Traceback (most recent call last):
     ...
     ValueError: rate must be a positive number (got 0.0)
+    >>> positive("fast", "rate")
+    Traceback (most recent call last):
+    ...
+    ValueError: rate must be a positive number (got 'fast')
     """
-    number = float(value)
-    if not np.isfinite(number) or number <= 0.0:
+    number = _floats(value, name, "a positive number")
+    if number.ndim or not np.isfinite(number) or number <= 0.0:
         raise ValueError(f"{name} must be a positive number (got {value!r})")
-    return number
+    return float(number)
+
+
+def _floats(value, name, what):
+    """``value`` as a float array; a ValueError saying it must be ``what`` if it is not numbers."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {what} (got {value!r})") from None

@@ -21,6 +21,7 @@ from landlab import RadialModelGrid
 from landlab import RasterModelGrid
 from landlab.io import esri_ascii
 
+from landlab_granularflow import Hungr
 from landlab_granularflow import MuI
 from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import Recorder
@@ -178,15 +179,25 @@ MODEL = "basal_friction_angle = 20.0"
         ([(MODEL, f"{MODEL}\nreference_slope = 95.0")],
          "reference_slope must be an angle in degrees in [0, 90) (got 95.0)"),
         ([(MODEL, f"{MODEL}\ndensity = -5.0")], "density must be a positive number (got -5.0)"),
-        # a law parameter that neither law takes, a misspelt one in a law's table
+        # a law parameter that neither law takes, misspelt keywords in [model] and in a
+        # law's table, a law's own parameter by name and of the wrong type
         ([('rheology = "savage_hutter"', 'rheology = "hydraulic"'),
           (MODEL, f'{MODEL}\nbasal_friction = "pouliquen_forterre"')],
-         "basal_friction_angle: not a parameter of rheology 'hydraulic' or basal_friction "
-         "'pouliquen_forterre'"),
+         "[model] basal_friction_angle: not a parameter of rheology 'hydraulic' or "
+         "basal_friction 'pouliquen_forterre'"),
         ([(MODEL, f"{MODEL}\nvoellmy_xi = 500.0")],
          "voellmy_xi: not a parameter of rheology 'savage_hutter' or basal_friction 'coulomb'"),
+        ([(MODEL, "basal_fricton_angle = 20.0")],
+         "[model] basal_fricton_angle: unknown keyword (did you mean basal_friction_angle?)"),
+        ([(MODEL, f"{MODEL}\ndensty = 1800.0")],
+         "[model] densty: unknown keyword (did you mean density?)"),
         ([('rheology = "savage_hutter"', 'rheology = {name = "hungr", loading_stran = 0.1}')],
-         "unexpected keyword argument 'loading_stran'"),
+         "[model] rheology 'hungr': loading_stran: not a parameter of Hungr (did you mean "
+         "loading_strain"),
+        ([(MODEL, f"{MODEL}\nzeta1 = 21.0")],
+         "zeta1: not a parameter of rheology 'savage_hutter' or basal_friction 'coulomb'"),
+        ([(MODEL, f'{MODEL}\nbasal_friction = "pouliquen_forterre"\nzeta1 = "steep"')],
+         "[model] zeta1 must be a number (got 'steep')"),
     ],
 )  # fmt: skip
 def test_a_bad_configuration_is_named(config, capsys, replacements, message):
@@ -320,9 +331,31 @@ def test_a_law_parameter_no_law_takes_is_named(keywords, named):
         ShallowGranularFlow(flat_grid(), **keywords)
 
 
-def test_a_misspelt_keyword_is_named():
-    with pytest.raises(TypeError, match="basal_fricton_angle"):
-        ShallowGranularFlow(flat_grid(), basal_fricton_angle=25.0)
+@pytest.mark.parametrize(
+    "keywords, message",
+    [
+        ({"basal_fricton_angle": 25.0},
+         "basal_fricton_angle: unknown keyword (did you mean basal_friction_angle?)"),
+        ({"densty": 1800.0}, "densty: unknown keyword (did you mean density?)"),
+    ],
+)  # fmt: skip
+def test_a_misspelt_keyword_is_named(keywords, message):
+    with pytest.raises(ValueError) as error:
+        ShallowGranularFlow(flat_grid(), **keywords)
+    assert str(error.value).startswith(message), error.value
+
+
+def test_a_misspelt_parameter_of_a_law_is_named():
+    with pytest.raises(ValueError, match=r"^loading_stran: not a parameter of Hungr"):
+        Hungr(loading_stran=0.1)
+
+
+def test_a_law_selected_by_name_takes_its_own_parameters_as_keywords():
+    flow = ShallowGranularFlow(
+        flat_grid(), rheology="hydraulic", basal_friction="pouliquen_forterre", zeta1=21.5
+    )
+    assert flow.basal_friction.parameters()["zeta1"] == 21.5
+    assert flow.parameters["basal_zeta1"] == 21.5
 
 
 @pytest.mark.parametrize("density", [0.0, -2000.0, math.nan, math.inf])

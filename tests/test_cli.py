@@ -55,7 +55,8 @@ def test_run_writes_the_recorded_run(config, tmp_path, capsys):
         (lambda text: text.replace("[run]", "[runs]"), "unknown table [runs]"),
         (lambda text: text.replace("duration = 6.0", "duration = -6.0"), "must be positive"),
         (lambda text: text.replace("thickness = 1.5\n", ""), "needs a thickness"),
-        (lambda text: text.replace("basal_friction_angle", "friction"), "unknown model keyword"),
+        (lambda text: text.replace("basal_friction_angle", "friction"),
+         "[model] friction: unknown keyword"),
         (lambda text: text.replace('"savage_hutter"', '"sticky"'), "needs a name, one of"),
         (lambda text: text.replace("demo_slope.asc", "missing.asc"), "missing.asc"),
         (lambda text: text.replace("[[40.0, 45.0], [60.0", "[[4040.0, 45.0], [4060.0").replace(

@@ -123,7 +123,7 @@ def test_objects_can_be_passed_and_parameters_are_reported():
         make_grid(), rheology=Hydraulic(), basal_friction=Coulomb(basal_friction_angle=12.0)
     )
     assert flow.parameters["rheology"] == "hydraulic"
-    assert flow.parameters["basal_basal_friction_angle"] == 12.0
+    assert flow.parameters["basal_friction_angle"] == 12.0
     assert flow.basal_friction.coefficient == pytest.approx(math.tan(math.radians(12.0)))
 
 

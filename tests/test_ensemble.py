@@ -8,6 +8,7 @@ import pytest
 import xarray as xr
 
 from landlab_granularflow import ensemble as ens
+from landlab_granularflow import rheology
 from landlab_granularflow import runner
 from landlab_granularflow.demo import DEMO_CONFIG
 from landlab_granularflow.io.netcdf import read_run
@@ -222,6 +223,27 @@ def test_members_apply_their_parameters(config_file):
     assert first.release["thickness"] == 2.5 and "polygon" in first.release
     assert second.release["thickness"] == 0.5 and second.release["thickness_is"] == "vertical"
     assert base.model["basal_friction"] == {"name": "voellmy", "voellmy_xi": 400.0}  # untouched
+
+
+def test_every_quantity_a_law_declares_can_vary(demo):
+    declared = {
+        p.name: p
+        for base in rheology.LAWS.values()
+        for law in base.registry.values()
+        for p in law.declared_parameters
+    }
+    quantities = {name for name, p in declared.items() if p.is_quantity} - {"gravity"}
+    assert quantities <= ens.NUMERIC_PARAMETERS.keys()
+    assert ens.NUMERIC_PARAMETERS["zeta1"] == ("degree", declared["zeta1"].doc)
+    assert "switch" not in ens.NUMERIC_PARAMETERS  # a name, not a quantity
+    base = dataclasses.replace(demo, model={"rheology": {"name": "hungr"}})
+    members = ens.Ensemble(base, members=[{"loading_strain": 0.1, "zeta1": 21.0}]).members
+    model = members[0].config.model
+    # Only the table takes loading_strain; no law of the member takes zeta1, so it
+    # stays in [model], where it is refused by name.
+    assert model == {"rheology": {"name": "hungr", "loading_strain": 0.1}, "zeta1": 21.0}
+    with pytest.raises(ValueError, match="zeta1: not a parameter of rheology Hungr"):
+        runner.build_component_keywords(model)
 
 
 # -- running ---------------------------------------------------------------------

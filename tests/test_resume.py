@@ -196,7 +196,7 @@ def test_resume_refuses_the_files_of_another_run(config, uninterrupted, tmp_path
     other.write_text(config.read_text().replace("= 22.0", "= 24.0"))
     assert cli.main(["run", str(other), "--output", str(folder), "--resume", "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert "recorded with other parameters" in err and "basal_basal_friction_angle" in err
+    assert "recorded with other parameters" in err and "parameter_basal_friction_angle" in err
 
 
 # -- the recorder: streamed frames, the final file, resuming ------------------

@@ -72,7 +72,9 @@ def summary_lines(run, runout_point=None):
     cell = float(attrs["grid_dx"]) * float(attrs["grid_dy"])
     reached = np.count_nonzero(ds["max_depth"].values > arrival) * cell
     friction = parameters.get("basal_friction", "?")
-    angle = parameters.get("basal_basal_friction_angle")
+    # Files written before parameter names stopped repeating a word name it
+    # basal_basal_friction_angle.
+    angle = parameters.get("basal_friction_angle", parameters.get("basal_basal_friction_angle"))
     lines = [
         f"rheology {parameters.get('rheology', '?')}, basal friction {friction}"
         + ("" if angle is None else f" ({angle:g} deg)"),

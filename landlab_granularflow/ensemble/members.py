@@ -1,7 +1,6 @@
 """Members of an ensemble: a base run and the parameter values each member applies to it."""
 
 import copy
-import inspect
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -9,15 +8,22 @@ import numpy as np
 
 from .. import rheology as _rheology
 from .. import runner
+from ..component import own_keywords
 from .distributions import Choice
 from .distributions import distribution_from_table
 from .distributions import uniform
 
+#: The laws' parameters that are quantities (a name, a number of iterations
+#: is not), the component's own keywords aside (``gravity``): units and long
+#: name, from the laws' declarations.
+LAW_PARAMETERS = {
+    name: (parameter.units, parameter.doc)
+    for name, parameter in _rheology.declarations().items()
+    if parameter.is_quantity and name not in own_keywords()
+}
 #: Numeric parameters: units and long name.
 NUMERIC_PARAMETERS = {
-    "basal_friction_angle": ("degree", "Basal friction angle"),
-    "internal_friction_angle": ("degree", "Internal friction angle"),
-    "voellmy_xi": ("m s-2", "Voellmy turbulence coefficient xi"),
+    **LAW_PARAMETERS,
     "release_thickness_factor": ("1", "Scale factor on the release thickness"),
     "release_thickness": ("m", "Release thickness of a polygon or mask release"),
     "release_volume": ("m3", "Released volume the release thickness is scaled to"),
@@ -32,8 +38,6 @@ CHOICE_PARAMETERS = {
 BASE_RELEASE = "base"
 
 _RELEASE_SIZE = ("release_thickness_factor", "release_thickness", "release_volume")
-_MODEL_NUMBERS = ("basal_friction_angle", "internal_friction_angle", "voellmy_xi")
-_LAWS = {"rheology": _rheology.EarthPressure, "basal_friction": _rheology.BasalFriction}
 
 
 @dataclass(frozen=True)
@@ -224,7 +228,7 @@ class Ensemble:
                     f"release: unknown release {value!r}; the releases are {list(self._releases)}"
                 )
             return
-        law = _LAWS[name]
+        law = _rheology.LAWS[name]
         if isinstance(value, str):
             if value not in law.registry:
                 raise ValueError(
@@ -278,12 +282,12 @@ class Ensemble:
         base = self._base
         model = copy.deepcopy(base.model)
         release = copy.deepcopy(self._releases[values.get("release", BASE_RELEASE)])
-        for law in _LAWS:
+        for law in _rheology.LAWS:
             if law in values:
                 model[law] = copy.deepcopy(values[law])
-        for name in _MODEL_NUMBERS:
+        for name in LAW_PARAMETERS:
             if name in values:
-                _set_model_number(model, name, values[name])
+                _set_law_parameter(model, name, values[name])
         if "release_thickness" in values:
             release["thickness"] = values["release_thickness"]
         config = runner.RunConfig(
@@ -323,14 +327,25 @@ def _as_value(name, value):
     return value if name in CHOICE_PARAMETERS else float(value)
 
 
-def _set_model_number(model, name, value):
-    """Set a model number, in the law tables that take it too (they ignore [model])."""
-    model[name] = value
-    for law, base in _LAWS.items():
-        table = model.get(law)
-        if isinstance(table, dict) and table.get("name") in base.registry:
-            if name in inspect.signature(base.registry[table["name"]]).parameters:
-                table[name] = value
+def _set_law_parameter(model, name, value):
+    """Set a law parameter where the member's laws read it.
+
+    In the table of each law given as a table that declares it (such a law
+    reads no ``[model]`` entry), and in ``[model]`` for the laws selected by
+    name, unless only tables take it: a ``[model]`` entry that no law takes
+    is an error.
+    """
+    in_table = False
+    for law, base in _rheology.LAWS.items():
+        choice = model.get(law, own_keywords()[law].default)
+        if isinstance(choice, dict):
+            if name in _rheology.keywords_of(choice.get("name"), base):
+                choice[name] = value
+                in_table = True
+        elif name in _rheology.keywords_of(choice, base):
+            model[name] = value
+    if not in_table:
+        model[name] = value
 
 
 def label(value):

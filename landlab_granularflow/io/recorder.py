@@ -381,7 +381,11 @@ class Recorder:
             for field in self._fields
         }
         data_vars.update(map_variables(grid, mapping))
-        data_vars.update(parameter_variables(self._flow.parameters, grid.shape, mapping))
+        data_vars.update(
+            parameter_variables(
+                self._flow.parameters, self._flow.parameter_units, grid.shape, mapping
+            )
+        )
         if crs is not None:
             data_vars["crs"] = crs
         coords = coordinates(grid, self.times, geographic=is_geographic(self._crs))
@@ -561,7 +565,8 @@ def _check_same_run(ds, flow, where):
     found = {name: value for name, value in ds.attrs.items() if name.startswith(PARAMETER_PREFIX)}
     differ = [name for name in sorted(expected.keys() | found.keys())
               if expected.get(name) != found.get(name)]  # fmt: skip
-    for name, (_, values, _) in parameter_variables(flow.parameters, grid.shape, {}).items():
+    arrays = parameter_variables(flow.parameters, flow.parameter_units, grid.shape, {})
+    for name, (_, values, _) in arrays.items():
         if name not in ds or not np.array_equal(ds[name].values, values):
             differ.append(name)
     if differ:

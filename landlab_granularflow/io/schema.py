@@ -31,13 +31,14 @@ variable               dimensions     content
 =====================  =============  =======================================
 
 Every field and map has ``units`` and ``long_name`` (a parameter map has
-units where its name tells them: angles in degree, Voellmy's xi in m s-2);
+the units its law declares, :attr:`ShallowGranularFlow.parameter_units`);
 variables that stand for a Landlab field name it in ``landlab_field``. Global attributes hold
 ``Conventions = "CF-1.8"``, the package version, every scalar parameter as
 ``parameter_<name>`` (None and booleans as the strings ``"None"``,
 ``"True"``, ``"False"``), the grid's origin and spacing, and the volume
 budget. Global attributes carry no units of their own: times are s, volumes
-m3, lengths m (also listed in the ``attribute_units`` attribute).
+m3, lengths m, and the ``attribute_units`` attribute lists the units of each
+one that is a quantity, the scalar parameters included.
 """
 
 import warnings
@@ -183,9 +184,18 @@ def global_attributes(flow, *, recording_start_time, output_interval, released_v
         "grid_dy": float(grid.dy),
         "grid_x_of_lower_left": float(grid.xy_of_lower_left[0]),
         "grid_y_of_lower_left": float(grid.xy_of_lower_left[1]),
-        "attribute_units": "; ".join(f"{k}: {v}" for k, v in ATTRIBUTE_UNITS.items()),
     }
-    attrs.update(parameter_attributes(flow.parameters, grid.shape))
+    parameters = parameter_attributes(flow.parameters, grid.shape)
+    units = {
+        **ATTRIBUTE_UNITS,
+        **{
+            PARAMETER_PREFIX + key: value
+            for key, value in flow.parameter_units.items()
+            if PARAMETER_PREFIX + key in parameters
+        },
+    }
+    attrs["attribute_units"] = "; ".join(f"{k}: {v}" for k, v in units.items())
+    attrs.update(parameters)
     return attrs
 
 
@@ -211,14 +221,6 @@ def _parameter_kind(value, shape):
     return "attr", str(value)
 
 
-def _parameter_units(name):
-    if name.endswith(("angle", "slope")):
-        return "degree"
-    if name.endswith("xi"):
-        return "m s-2"
-    return None
-
-
 def parameter_attributes(parameters, shape):
     """The scalar run parameters as ``parameter_<name>`` global attributes."""
     attrs = {}
@@ -229,8 +231,12 @@ def parameter_attributes(parameters, shape):
     return attrs
 
 
-def parameter_variables(parameters, shape, mapping):
-    """The run parameters that are arrays, as ``parameter_<name>`` variables."""
+def parameter_variables(parameters, units, shape, mapping):
+    """The run parameters that are arrays, as ``parameter_<name>`` variables.
+
+    ``units`` gives the units of the parameters that are quantities
+    (:attr:`ShallowGranularFlow.parameter_units`).
+    """
     variables = {}
     for key, value in parameters.items():
         kind, array = _parameter_kind(value, shape)
@@ -238,9 +244,8 @@ def parameter_variables(parameters, shape, mapping):
             continue
         name = PARAMETER_PREFIX + key
         attrs = {"long_name": f"Run parameter {key}", "parameter": key}
-        units = _parameter_units(key)
-        if units is not None:
-            attrs["units"] = units
+        if key in units:
+            attrs["units"] = units[key]
         if kind == "map":
             variables[name] = (("y", "x"), array, {**attrs, **mapping})
         else:

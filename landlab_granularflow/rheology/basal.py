@@ -23,9 +23,11 @@ vertical thickness ``H`` on a bed of slope cosine ``c``). The basal normal
 stress is ``sigma_n = rho N h``, and ``rho H`` times a deceleration is a force
 per unit horizontal area.
 
-A law is a small object with validated parameters and one method,
-:meth:`BasalFriction.friction_factor`, on whole arrays. Each parameter of the
-laws here is a scalar or an array of one value per node (a map).
+A law is a small object with declared parameters (see
+:mod:`~landlab_granularflow.rheology.parameters`) and one method,
+:meth:`BasalFriction.friction_factor`, on whole arrays. Each numeric
+parameter of the laws here is a scalar or an array of one value per node (a
+map).
 """
 
 import math
@@ -35,7 +37,15 @@ import numpy as np
 
 from ..solver.region import segment_bounds
 from ..validate import angle_in_degrees
+from ..validate import positive
 from ._selectable import Selectable
+from .parameters import BASAL_FRICTION_ANGLE
+from .parameters import DeclaredParameters
+from .parameters import Parameter
+from .parameters import fractions
+from .parameters import optional
+from .parameters import positive_values
+from .parameters import scalar_or_map
 
 _JIT = {"cache": True, "nogil": True}
 _PAR = {"cache": True, "nogil": True, "parallel": True}
@@ -45,10 +55,12 @@ _PAR = {"cache": True, "nogil": True, "parallel": True}
 _BISECTIONS = 64
 
 
-class BasalFriction(Selectable):
+class BasalFriction(Selectable, DeclaredParameters):
     """Interface of a basal friction law.
 
-    A subclass declared with ``name="..."`` can be selected by that string.
+    A subclass declared with ``name="..."`` can be selected by that string;
+    its ``declared_parameters`` give its constructor and :meth:`parameters`
+    (:class:`~landlab_granularflow.rheology.parameters.DeclaredParameters`).
     """
 
     registry = {}
@@ -107,34 +119,16 @@ class BasalFriction(Selectable):
         """
         raise NotImplementedError
 
-    def parameters(self):
-        """Dictionary of the law's parameters, for metadata."""
-        return {}
-
-
-class _NodeParameters(BasalFriction):
-    """A law whose parameters are scalars or maps of one value per node.
-
-    Subclasses keep the parameters as given (angles in degrees) in
-    ``self._given``, each a float array of size 1 or ``n_nodes`` (or None
-    for an unset option), for :meth:`parameters` and the size check.
-    """
-
-    _given = {}
-
-    def parameters(self):
-        return {key: _scalar_or_map(value) for key, value in self._given.items()}
-
     def _check_maps(self, n_nodes):
-        """Raise ValueError if a map does not have one value per node."""
-        for key, value in self._given.items():
-            if value is not None and value.size not in (1, n_nodes):
+        """Raise ValueError if a parameter map does not have one value per node."""
+        for key, value in self._values.items():
+            if isinstance(value, np.ndarray) and value.size not in (1, n_nodes):
                 raise ValueError(
                     f"basal friction map {key} has {value.size} values for {n_nodes} nodes"
                 )
 
 
-class Coulomb(_NodeParameters, name="coulomb"):
+class Coulomb(BasalFriction, name="coulomb"):
     """Coulomb friction, ``tau_b = tan(delta) sigma_n`` along the velocity.
 
     Parameters
@@ -158,15 +152,16 @@ class Coulomb(_NodeParameters, name="coulomb"):
     array([0.5095, 0.    ])
     """
 
-    def __init__(self, *, basal_friction_angle=20.0):
-        angle = angle_in_degrees(basal_friction_angle, "basal_friction_angle")
-        self._given = {"basal_friction_angle": np.atleast_1d(angle)}
-        self._mu = _tangent(angle)
+    declared_parameters = (BASAL_FRICTION_ANGLE,)
+
+    def __init__(self, **values):
+        super().__init__(**values)
+        self._mu = _tangent(self._values["basal_friction_angle"])
 
     @property
     def coefficient(self):
         """``mu = tan(delta)`` (scalar, or one value per node)."""
-        return _scalar_or_map(self._mu)
+        return scalar_or_map(self._mu)
 
     def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         self._check_maps(speed.size)
@@ -177,7 +172,7 @@ class Coulomb(_NodeParameters, name="coulomb"):
         _fill_values(self._mu, out, segments)
 
 
-class Voellmy(_NodeParameters, name="voellmy"):
+class Voellmy(BasalFriction, name="voellmy"):
     """Voellmy(-Salm) friction: Coulomb plus a turbulent drag ``g |u|^2 / xi``.
 
     ``tau_b / rho = tan(delta) N h + g |u|^2 / xi`` along the velocity
@@ -223,14 +218,18 @@ class Voellmy(_NodeParameters, name="voellmy"):
     array([19.4333,  0.    ])
     """
 
-    def __init__(self, *, basal_friction_angle=20.0, voellmy_xi=1000.0, gravity=9.81):
-        angle = angle_in_degrees(basal_friction_angle, "basal_friction_angle")
-        xi = _positive_values(voellmy_xi, "voellmy_xi")
-        self._gravity = float(_positive_values(gravity, "gravity")[0])
-        self._given = {"basal_friction_angle": np.atleast_1d(angle), "voellmy_xi": xi}
-        self._mu = _tangent(angle)
-        self._xi = xi
-        self._drag = self._gravity / xi
+    declared_parameters = (
+        BASAL_FRICTION_ANGLE,
+        Parameter("voellmy_xi", "m s-2", 1000.0, positive_values,
+                  "Voellmy turbulence coefficient xi"),
+        Parameter("gravity", "m s-2", 9.81, positive, "Gravitational acceleration"),
+    )  # fmt: skip
+
+    def __init__(self, **values):
+        super().__init__(**values)
+        self._mu = _tangent(self._values["basal_friction_angle"])
+        self._xi = self._values["voellmy_xi"]
+        self._drag = self._values["gravity"] / self._xi
 
     def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         self._check_maps(speed.size)
@@ -239,9 +238,6 @@ class Voellmy(_NodeParameters, name="voellmy"):
     def static_friction(self, thickness, cosine, out, segments):
         self._check_maps(out.size)
         _fill_values(self._mu, out, segments)
-
-    def parameters(self):
-        return {**super().parameters(), "gravity": self._gravity}
 
     def steady_speed(self, thickness, slope):
         """Speed of the steady uniform flow of thickness ``h`` on slope ``theta``.
@@ -262,11 +258,11 @@ class Voellmy(_NodeParameters, name="voellmy"):
             Depth-averaged speed, m/s.
         """
         theta = np.radians(slope)
-        drive = np.maximum(np.sin(theta) - _scalar_or_map(self._mu) * np.cos(theta), 0.0)
-        return np.sqrt(_scalar_or_map(self._xi) * np.asarray(thickness, dtype=float) * drive)
+        drive = np.maximum(np.sin(theta) - scalar_or_map(self._mu) * np.cos(theta), 0.0)
+        return np.sqrt(scalar_or_map(self._xi) * np.asarray(thickness, dtype=float) * drive)
 
 
-class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
+class PouliquenForterre(BasalFriction, name="pouliquen_forterre"):
     """Pouliquen-Forterre friction with a thickness-dependent static branch.
 
     With ``Fr = |u| / sqrt(N h)`` and ``Delta = tan(zeta2) - tan(zeta1)``
@@ -336,33 +332,25 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
     0.0
     """
 
-    def __init__(
-        self,
-        *,
-        zeta1=20.9,
-        zeta2=32.76,
-        zeta3=None,
-        beta=0.136,
-        characteristic_length=0.825e-3,
-        gamma=1e-3,
-    ):
-        low = angle_in_degrees(zeta1, "zeta1")
-        high = angle_in_degrees(zeta2, "zeta2")
+    declared_parameters = (
+        Parameter("zeta1", "degree", 20.9, angle_in_degrees, "Angle at which thick layers stop"),
+        Parameter("zeta2", "degree", 32.76, angle_in_degrees,
+                  "Angle reached by thin or fast layers"),
+        Parameter("zeta3", "degree", None, optional(angle_in_degrees),
+                  "Angle at which thick layers at rest start"),
+        Parameter("beta", "1", 0.136, positive_values,
+                  "Froude number coefficient of the flow rule"),
+        Parameter("characteristic_length", "m", 0.825e-3, positive_values,
+                  "Length of the h_stop curve"),
+        Parameter("gamma", "1", 1e-3, positive_values, "Exponent of the slow branch"),
+    )  # fmt: skip
+
+    def __init__(self, **values):
+        super().__init__(**values)
+        low, high, start = (self._values[key] for key in ("zeta1", "zeta2", "zeta3"))
         _check_below(low, high, "zeta1", "zeta2")
-        start = None
-        if zeta3 is not None:
-            start = angle_in_degrees(zeta3, "zeta3")
+        if start is not None:
             _check_below(low, start, "zeta1", "zeta3", strict=False)
-        self._given = {
-            "zeta1": np.atleast_1d(low),
-            "zeta2": np.atleast_1d(high),
-            "zeta3": None if start is None else np.atleast_1d(start),
-            "beta": _positive_values(beta, "beta"),
-            "characteristic_length": _positive_values(
-                characteristic_length, "characteristic_length"
-            ),
-            "gamma": _positive_values(gamma, "gamma"),
-        }
         self._tan1 = _tangent(low)
         self._rise = _tangent(high) - _tangent(low)
         # Without a start law the kernel is told so and never reads tan3.
@@ -370,11 +358,11 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
 
     def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         self._check_maps(speed.size)
-        given = self._given
+        values = self._values
         _pouliquen_kernel(
             speed, normal_load, thickness, dt, self._tan1, self._rise, self._tan3,
-            given["zeta3"] is not None, given["beta"], given["characteristic_length"],
-            given["gamma"], factor, segments,
+            values["zeta3"] is not None, values["beta"], values["characteristic_length"],
+            values["gamma"], factor, segments,
         )  # fmt: skip
 
     #: ``mu_start`` depends on the thickness.
@@ -385,7 +373,7 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
         self._check_maps(out.size)
         _pouliquen_static_kernel(
             thickness, cosine, self._tan1, self._rise, self._tan3,
-            self._given["zeta3"] is not None, self._given["characteristic_length"], out,
+            self._values["zeta3"] is not None, self._values["characteristic_length"], out,
             segments,
         )  # fmt: skip
 
@@ -413,9 +401,9 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
         [8.913, 1.214, 0.279]
         """
         tan = np.tan(np.radians(slope))
-        excess = tan - _scalar_or_map(self._tan1)
-        deficit = _scalar_or_map(self._tan1 + self._rise) - tan
-        length = _scalar_or_map(self._given["characteristic_length"])
+        excess = tan - scalar_or_map(self._tan1)
+        deficit = scalar_or_map(self._tan1 + self._rise) - tan
+        length = scalar_or_map(self._values["characteristic_length"])
         with np.errstate(divide="ignore"):
             h_stop = np.where(excess > 0.0, length * np.maximum(deficit, 0.0) / excess, np.inf)
         return h_stop[()]
@@ -444,14 +432,14 @@ class PouliquenForterre(_NodeParameters, name="pouliquen_forterre"):
         h = np.asarray(thickness, dtype=float)
         h_stop = self.stopping_thickness(slope)
         froude = np.divide(
-            _scalar_or_map(self._given["beta"]) * h, h_stop,
+            scalar_or_map(self._values["beta"]) * h, h_stop,
             out=np.full(np.broadcast(h, h_stop).shape, np.inf), where=h_stop > 0.0,
         )  # fmt: skip
         u = froude * np.sqrt(gravity * np.cos(np.radians(slope)) * h)
         return np.where(h >= h_stop, u, 0.0)[()]
 
 
-class MuIFriction(_NodeParameters, name="mu_i"):
+class MuIFriction(BasalFriction, name="mu_i"):
     """Depth-averaged mu(I) friction with the Bagnold basal shear rate.
 
     With the shear rate ``(5/2) |u| / h`` of a Bagnold profile and the basal
@@ -505,36 +493,28 @@ class MuIFriction(_NodeParameters, name="mu_i"):
     [0.01706, 0.08688, 0.24121]
     """
 
-    def __init__(
-        self,
-        *,
-        static_friction_angle=20.9,
-        limiting_friction_angle=32.76,
-        inertial_number_scale=0.279,
-        grain_diameter=0.5e-3,
-        solid_fraction=0.6,
-    ):
-        low = angle_in_degrees(static_friction_angle, "static_friction_angle")
-        high = angle_in_degrees(limiting_friction_angle, "limiting_friction_angle")
+    declared_parameters = (
+        Parameter("static_friction_angle", "degree", 20.9, angle_in_degrees,
+                  "Static friction angle"),
+        Parameter("limiting_friction_angle", "degree", 32.76, angle_in_degrees,
+                  "Friction angle at large inertial numbers"),
+        Parameter("inertial_number_scale", "1", 0.279, positive_values,
+                  "Inertial number scale I_0"),
+        Parameter("grain_diameter", "m", 0.5e-3, positive_values, "Grain diameter"),
+        Parameter("solid_fraction", "1", 0.6, fractions, "Solid volume fraction"),
+    )  # fmt: skip
+
+    def __init__(self, **values):
+        super().__init__(**values)
+        values = self._values
+        low, high = values["static_friction_angle"], values["limiting_friction_angle"]
         _check_below(low, high, "static_friction_angle", "limiting_friction_angle")
-        fraction = _positive_values(solid_fraction, "solid_fraction")
-        if np.any(fraction > 1.0):
-            raise ValueError(f"solid_fraction must be in (0, 1] (got {solid_fraction!r})")
-        self._given = {
-            "static_friction_angle": np.atleast_1d(low),
-            "limiting_friction_angle": np.atleast_1d(high),
-            "inertial_number_scale": _positive_values(
-                inertial_number_scale, "inertial_number_scale"
-            ),
-            "grain_diameter": _positive_values(grain_diameter, "grain_diameter"),
-            "solid_fraction": fraction,
-        }
         self._mu_s = _tangent(low)
         self._rise = _tangent(high) - self._mu_s
         # The Bagnold speed is I times this, times sqrt(N) h^{3/2}: (2/5) sqrt(phi_s) / d.
-        self._bagnold = 0.4 * np.sqrt(fraction) / self._given["grain_diameter"]
+        self._bagnold = 0.4 * np.sqrt(values["solid_fraction"]) / values["grain_diameter"]
         # U_I = scale sqrt(N) h^{3/2}
-        self._scale = self._given["inertial_number_scale"] * self._bagnold
+        self._scale = values["inertial_number_scale"] * self._bagnold
 
     def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
         self._check_maps(speed.size)
@@ -563,9 +543,9 @@ class MuIFriction(_NodeParameters, name="mu_i"):
         float or ndarray of float
         """
         tan = np.tan(np.radians(slope))
-        excess = np.maximum(tan - _scalar_or_map(self._mu_s), 0.0)
-        deficit = _scalar_or_map(self._mu_s + self._rise) - tan
-        i_0 = _scalar_or_map(self._given["inertial_number_scale"])
+        excess = np.maximum(tan - scalar_or_map(self._mu_s), 0.0)
+        deficit = scalar_or_map(self._mu_s + self._rise) - tan
+        i_0 = scalar_or_map(self._values["inertial_number_scale"])
         with np.errstate(divide="ignore"):
             return np.where(deficit > 0.0, i_0 * excess / deficit, np.inf)[()]
 
@@ -590,28 +570,13 @@ class MuIFriction(_NodeParameters, name="mu_i"):
         """
         h = np.asarray(thickness, dtype=float)
         g_n = gravity * np.cos(np.radians(slope))
-        speed_per_i = _scalar_or_map(self._bagnold) * np.sqrt(g_n) * h**1.5
+        speed_per_i = scalar_or_map(self._bagnold) * np.sqrt(g_n) * h**1.5
         return (self.steady_inertial_number(slope) * speed_per_i)[()]
 
 
 def _tangent(angle):
     """``tan`` of angles in degrees, as a 1-d array (size 1 for a scalar)."""
     return np.atleast_1d(np.tan(np.radians(angle)))
-
-
-def _scalar_or_map(values):
-    """A float for a single value, else the array of node values (None stays None)."""
-    if values is None:
-        return None
-    return float(values[0]) if values.size == 1 else values
-
-
-def _positive_values(value, name):
-    """``value`` as a 1-d float array (one value, or one per node), checked to be > 0."""
-    values = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
-    if values.size == 0 or not np.all(np.isfinite(values) & (values > 0.0)):
-        raise ValueError(f"{name} must be a positive number or one per node (got {value!r})")
-    return values
 
 
 def _check_below(low, high, low_name, high_name, strict=True):

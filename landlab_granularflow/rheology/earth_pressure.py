@@ -3,7 +3,8 @@
 ``K = p_xx / p_zz`` is the ratio of a bed-parallel normal stress to the
 bed-normal one. The depth-integrated lateral pressure is ``1/2 K g_n h^2``.
 
-A closure is a small object with validated parameters and one method,
+A closure is a small object with declared parameters (see
+:mod:`~landlab_granularflow.rheology.parameters`) and one method,
 :meth:`EarthPressure.coefficients`, that fills whole arrays of ``K_x`` and
 ``K_y`` from the velocity gradients. The solver takes the object and never
 asks for its name, so a new closure is a new subclass and nothing else.
@@ -14,16 +15,24 @@ import numpy as np
 
 from ..solver.region import fill_segments
 from ..solver.region import segment_bounds
-from ..validate import angle_in_degrees
 from ..validate import positive
 from ._selectable import Selectable
 from ._tanh import tanh
+from .parameters import BASAL_FRICTION_ANGLE
+from .parameters import INTERNAL_FRICTION_ANGLE
+from .parameters import DeclaredParameters
+from .parameters import Parameter
+from .parameters import one_of
+from .parameters import optional
+from .parameters import scalar_or_map
 
 
-class EarthPressure(Selectable):
+class EarthPressure(Selectable, DeclaredParameters):
     """Interface of a lateral stress closure.
 
-    A subclass declared with ``name="..."`` can be selected by that string.
+    A subclass declared with ``name="..."`` can be selected by that string;
+    its ``declared_parameters`` give its constructor and :meth:`parameters`
+    (:class:`~landlab_granularflow.rheology.parameters.DeclaredParameters`).
 
     Attributes
     ----------
@@ -107,10 +116,6 @@ class EarthPressure(Selectable):
         """
         return None
 
-    def parameters(self):
-        """Dictionary of the closure's parameters, for metadata."""
-        return {}
-
 
 class Hydraulic(EarthPressure, name="hydraulic"):
     """Hydrostatic lateral stress, ``K_x = K_y = 1`` (shallow-water model).
@@ -134,32 +139,37 @@ class Hydraulic(EarthPressure, name="hydraulic"):
         return np.ones((2, 1))
 
 
-def friction_angles(internal_friction_angle, basal_friction_angle):
-    """Validated ``(phi, delta)`` of a Mohr-Coulomb closure, degrees.
+#: The declared friction angles of a Mohr-Coulomb closure, ``phi`` and ``delta``.
+FRICTION_ANGLES = (INTERNAL_FRICTION_ANGLE, BASAL_FRICTION_ANGLE)
 
-    ``phi`` is one angle, ``delta`` one or one per node; ``delta <= phi``
-    (the active and passive coefficients are real only then).
+
+def limit_coefficients(values):
+    """:func:`savage_hutter_coefficients` of a Mohr-Coulomb closure's friction angles.
+
+    ``values`` holds the closure's checked ``internal_friction_angle`` and
+    ``basal_friction_angle`` (see :data:`FRICTION_ANGLES`); ``delta`` must
+    not exceed ``phi`` at any node, as the active and passive coefficients
+    are real only then.
 
     Examples
     --------
-    >>> friction_angles(30.0, [10.0, 20.0])
-    (30.0, array([10., 20.]))
-    >>> friction_angles(20.0, 25.0)
+    >>> k = limit_coefficients({"internal_friction_angle": 30.0,
+    ...                         "basal_friction_angle": np.array([10.0, 20.0])})
+    >>> np.round(k["kx_active"], 4)
+    array([0.397 , 0.6317])
+    >>> limit_coefficients({"internal_friction_angle": 20.0, "basal_friction_angle": 25.0})
     Traceback (most recent call last):
     ...
     ValueError: basal_friction_angle (25.0 degrees) must not exceed ...
     """
-    phi = angle_in_degrees(internal_friction_angle, "internal_friction_angle")
-    if phi.ndim:
-        raise ValueError("internal_friction_angle must be a single angle")
-    delta = angle_in_degrees(basal_friction_angle, "basal_friction_angle")
+    phi, delta = values["internal_friction_angle"], values["basal_friction_angle"]
     if np.any(delta > phi):
         raise ValueError(
-            f"basal_friction_angle ({float(delta.max())} degrees) must not exceed "
+            f"basal_friction_angle ({float(np.max(delta))} degrees) must not exceed "
             f"internal_friction_angle ({float(phi)} degrees): the earth-pressure "
             "coefficients are not real for delta > phi"
         )
-    return float(phi), delta
+    return savage_hutter_coefficients(phi, delta)
 
 
 def savage_hutter_coefficients(internal_friction_angle, basal_friction_angle):
@@ -260,26 +270,20 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     needs_velocity_gradients = True
     needs_shear_rates = False
     _SWITCHES = {"divergence": 0, "componentwise": 1}
+    declared_parameters = (
+        *FRICTION_ANGLES,
+        Parameter("switch", None, "divergence", one_of(*_SWITCHES),
+                  "Active/passive switch"),
+        Parameter("strain_rate_scale", "s-1", 1e-3, positive,
+                  "Width of the regularised switch"),
+        Parameter("rest_coefficient", "1", None, optional(positive),
+                  "Earth-pressure coefficient at rest"),
+    )  # fmt: skip
 
-    def __init__(
-        self,
-        *,
-        internal_friction_angle=30.0,
-        basal_friction_angle=20.0,
-        switch="divergence",
-        strain_rate_scale=1e-3,
-        rest_coefficient=None,
-    ):
-        phi, delta = friction_angles(internal_friction_angle, basal_friction_angle)
-        if switch not in self._SWITCHES:
-            raise ValueError(
-                f"switch must be one of {sorted(self._SWITCHES)} (got {switch!r})"
-            )
-        self._phi = float(phi)
-        self._delta = delta
-        self._switch = switch
-        self._rate = positive(strain_rate_scale, "strain_rate_scale")
-        k = savage_hutter_coefficients(phi, delta)
+    def __init__(self, **values):
+        super().__init__(**values)
+        self._rate = self._values["strain_rate_scale"]
+        k = limit_coefficients(self._values)
         self._table = np.atleast_2d(
             np.stack(
                 [
@@ -292,21 +296,21 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
                 ]
             ).reshape(6, -1)
         )
-        if rest_coefficient is None:
+        rest = self._values["rest_coefficient"]
+        if rest is None:
             self._rest = 0.5 * (self._table[0] + self._table[1])
         else:
-            rest = positive(rest_coefficient, "rest_coefficient")
             self._rest = np.full(self._table.shape[1], rest)
 
     @property
     def active_coefficient(self):
         """``K_x`` in extension (scalar or array)."""
-        return scalar_if_single(self._table[0])
+        return scalar_or_map(self._table[0])
 
     @property
     def passive_coefficient(self):
         """``K_x`` in compression (scalar or array)."""
-        return scalar_if_single(self._table[1])
+        return scalar_or_map(self._table[1])
 
     def coefficients(self, gradients, kx, ky, segments):
         _savage_hutter_kernel(
@@ -314,7 +318,7 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
             self._table,
             self._rest,
             self._rate,
-            self._SWITCHES[self._switch],
+            self._SWITCHES[self._values["switch"]],
             kx,
             ky,
             segments,
@@ -323,21 +327,6 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     def rest_range(self):
         """``K_act`` to ``K_pas``: a mass at rest is neither extended nor compressed."""
         return self._table[:2]
-
-    def parameters(self):
-        return {
-            "internal_friction_angle": self._phi,
-            "basal_friction_angle": scalar_if_single(self._delta),
-            "switch": self._switch,
-            "strain_rate_scale": self._rate,
-            "rest_coefficient": scalar_if_single(self._rest),
-        }
-
-
-def scalar_if_single(values):
-    """``values`` as a float if they hold one value, else as a float array."""
-    values = np.asarray(values, dtype=float)
-    return float(values.ravel()[0]) if values.size == 1 else values
 
 
 @nb.njit(forceinline=True, cache=True)

@@ -26,10 +26,11 @@ import numpy as np
 
 from ..solver.region import segment_bounds
 from ..validate import positive
+from .earth_pressure import FRICTION_ANGLES
 from .earth_pressure import EarthPressure
-from .earth_pressure import friction_angles
-from .earth_pressure import savage_hutter_coefficients
-from .earth_pressure import scalar_if_single
+from .earth_pressure import limit_coefficients
+from .parameters import Parameter
+from .parameters import scalar_or_map
 
 
 class Hungr(EarthPressure, name="hungr"):
@@ -72,30 +73,30 @@ class Hungr(EarthPressure, name="hungr"):
     needs_velocity_gradients = False
     needs_shear_rates = False
     carries_history = True
+    declared_parameters = (
+        *FRICTION_ANGLES,
+        Parameter("loading_strain", "1", 0.05, positive,
+                  "Compressive strain from the active to the passive limit"),
+        Parameter("unloading_strain", "1", 0.025, positive,
+                  "Extensional strain from the passive to the active limit"),
+    )  # fmt: skip
 
-    def __init__(
-        self,
-        *,
-        internal_friction_angle=30.0,
-        basal_friction_angle=20.0,
-        loading_strain=0.05,
-        unloading_strain=0.025,
-    ):
-        self._phi, self._delta = friction_angles(internal_friction_angle, basal_friction_angle)
-        k = savage_hutter_coefficients(self._phi, self._delta)
+    def __init__(self, **values):
+        super().__init__(**values)
+        k = limit_coefficients(self._values)
         self._limits = np.atleast_2d(np.stack([k["kx_active"], k["kx_passive"]]).reshape(2, -1))
-        self._loading = positive(loading_strain, "loading_strain")
-        self._unloading = positive(unloading_strain, "unloading_strain")
+        self._loading = self._values["loading_strain"]
+        self._unloading = self._values["unloading_strain"]
 
     @property
     def active_coefficient(self):
         """``K_a``, the lower limit (scalar or array)."""
-        return scalar_if_single(self._limits[0])
+        return scalar_or_map(self._limits[0])
 
     @property
     def passive_coefficient(self):
         """``K_p``, the upper limit (scalar or array)."""
-        return scalar_if_single(self._limits[1])
+        return scalar_or_map(self._limits[1])
 
     def coefficients(self, gradients, kx, ky, segments):
         """Nothing to do: K is the carried state, see :meth:`evolve`."""
@@ -108,14 +109,6 @@ class Hungr(EarthPressure, name="hungr"):
     def rest_range(self):
         """``K_a`` to ``K_p``, the limits of the carried coefficient."""
         return self._limits
-
-    def parameters(self):
-        return {
-            "internal_friction_angle": self._phi,
-            "basal_friction_angle": scalar_if_single(self._delta),
-            "loading_strain": self._loading,
-            "unloading_strain": self._unloading,
-        }
 
 
 @nb.njit(forceinline=True, cache=True)

@@ -31,6 +31,9 @@ import numpy as np
 from ..solver.region import segment_bounds
 from ..validate import positive
 from .earth_pressure import EarthPressure
+from .parameters import Parameter
+from .parameters import count
+from .parameters import single_fraction
 
 #: Largest friction coefficient that keeps ``p_xx``, ``p_yy`` and ``p_zz``
 #: positive for all strain rates: ``|a| / |gamma|`` and ``|a + c| / |gamma|``
@@ -95,6 +98,14 @@ def _friction_coefficient(value, name):
             "model negative for some strain-rate directions"
         )
     return mu
+
+
+def _single_friction(value, name):
+    """One friction coefficient in ``[0, POSITIVITY_BOUND)``, as a float."""
+    mu = _friction_coefficient(value, name)
+    if mu.ndim:
+        raise ValueError(f"{name} must be a single number")
+    return float(mu)
 
 
 class MuI(EarthPressure, name="mu_i"):
@@ -181,38 +192,34 @@ class MuI(EarthPressure, name="mu_i"):
 
     needs_velocity_gradients = True
     needs_thickness = True
+    declared_parameters = (
+        Parameter("mu_s", "1", 0.381863, _single_friction,
+                  "Static friction coefficient"),
+        Parameter("mu_2", "1", 0.643468, _single_friction,
+                  "Friction coefficient at large inertial numbers"),
+        Parameter("inertial_number_ref", "1", 0.279, positive, "Inertial number scale I_0"),
+        Parameter("grain_diameter", "m", 0.5e-3, positive, "Grain diameter"),
+        Parameter("solid_fraction", "1", 0.6, single_fraction, "Solid volume fraction"),
+        Parameter("strain_rate_eps", "s-1", 1e-3, positive,
+                  "Regularisation strain rate gamma_eps"),
+        Parameter("pressure_iterations", None, 2, count,
+                  "Fixed-point iterations for the mean pressure"),
+    )  # fmt: skip
 
-    def __init__(
-        self,
-        *,
-        mu_s=0.381863,
-        mu_2=0.643468,
-        inertial_number_ref=0.279,
-        grain_diameter=0.5e-3,
-        solid_fraction=0.6,
-        strain_rate_eps=1e-3,
-        pressure_iterations=2,
-    ):
-        self._mu_s = _single_friction(mu_s, "mu_s")
-        self._mu_2 = _single_friction(mu_2, "mu_2")
+    def __init__(self, **values):
+        super().__init__(**values)
+        self._mu_s = self._values["mu_s"]
+        self._mu_2 = self._values["mu_2"]
         if self._mu_2 < self._mu_s:
             raise ValueError(
                 f"mu_2 ({self._mu_2}) must not be below mu_s ({self._mu_s}): mu(I) "
                 "grows with the inertial number"
             )
-        self._i0 = positive(inertial_number_ref, "inertial_number_ref")
-        self._diameter = positive(grain_diameter, "grain_diameter")
-        self._fraction = positive(solid_fraction, "solid_fraction")
-        if self._fraction > 1.0:
-            raise ValueError(f"solid_fraction must be in (0, 1] (got {solid_fraction!r})")
-        self._eps = positive(strain_rate_eps, "strain_rate_eps")
-        if isinstance(pressure_iterations, bool) or not (
-            isinstance(pressure_iterations, int | np.integer) and pressure_iterations >= 0
-        ):
-            raise ValueError(
-                f"pressure_iterations must be a non-negative integer (got {pressure_iterations!r})"
-            )
-        self._iterations = int(pressure_iterations)
+        self._i0 = self._values["inertial_number_ref"]
+        self._diameter = self._values["grain_diameter"]
+        self._fraction = self._values["solid_fraction"]
+        self._eps = self._values["strain_rate_eps"]
+        self._iterations = self._values["pressure_iterations"]
         # What the kernel reads without a thickness: one infinitely thick
         # node, the quasi-static limit I = 0.
         self._quasi_static = (np.array([np.inf]), np.ones(1))
@@ -288,24 +295,6 @@ class MuI(EarthPressure, name="mu_i"):
         """The model's range of ``K`` at ``mu = mu_s`` (see :func:`mu_i_coefficient_range`)."""
         k = mu_i_coefficient_range(self._mu_s)
         return np.array([[float(k["kx_min"])], [float(k["kx_max"])]])
-
-    def parameters(self):
-        return {
-            "mu_s": self._mu_s,
-            "mu_2": self._mu_2,
-            "inertial_number_ref": self._i0,
-            "grain_diameter": self._diameter,
-            "solid_fraction": self._fraction,
-            "strain_rate_eps": self._eps,
-            "pressure_iterations": self._iterations,
-        }
-
-
-def _single_friction(value, name):
-    mu = _friction_coefficient(value, name)
-    if mu.ndim:
-        raise ValueError(f"{name} must be a single number")
-    return float(mu)
 
 
 @nb.njit(parallel=True, cache=True, nogil=True)

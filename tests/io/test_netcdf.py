@@ -170,11 +170,22 @@ def test_every_parameter_is_stored(written, run):
 
 def test_friction_maps_are_variables_not_attributes(written, run):
     ds = written["back"]
-    name = "parameter_basal_basal_friction_angle"
-    assert name not in ds.attrs
-    assert ds[name].dims == ("y", "x")
-    assert ds[name].attrs["units"] == "degree"
-    assert np.array_equal(ds[name].values, friction_map(run["flow"].grid).reshape(SHAPE))
+    for name in ("parameter_basal_friction_angle", "parameter_rheology_basal_friction_angle"):
+        assert name not in ds.attrs
+        assert ds[name].dims == ("y", "x")
+        assert ds[name].attrs["units"] == "degree"
+        assert np.array_equal(ds[name].values, friction_map(run["flow"].grid).reshape(SHAPE))
+
+
+def test_scalar_parameters_have_their_declared_units(written):
+    listed = dict(
+        entry.split(": ") for entry in written["back"].attrs["attribute_units"].split("; ")
+    )
+    assert listed["parameter_rheology_internal_friction_angle"] == "degree"
+    assert listed["parameter_rheology_strain_rate_scale"] == "s-1"
+    assert listed["parameter_density"] == "kg m-3"
+    assert listed["elapsed_time"] == "s"
+    assert "parameter_rheology_switch" not in listed  # a name, not a quantity
 
 
 def test_arrival_time_is_nan_where_never_reached(written, run):
@@ -249,7 +260,7 @@ def test_explicit_crs_adds_a_grid_mapping(tmp_path):
     assert back["crs"].attrs["grid_mapping_name"] == "transverse_mercator"
     assert "UTM zone 32N" in back["crs"].attrs["crs_wkt"]
     assert back["crs"].attrs["spatial_ref"] == back["crs"].attrs["crs_wkt"]
-    for name in ("depth", "max_depth", "elevation", "parameter_basal_basal_friction_angle"):
+    for name in ("depth", "max_depth", "elevation", "parameter_basal_friction_angle"):
         assert back[name].attrs["grid_mapping"] == "crs", name
 
 
