@@ -318,7 +318,7 @@ class ShallowGranularFlow(Component):
             Parameters of the laws selected by name, each passed on to every
             one of the two that declares it (see each law's
             ``declared_parameters``; laws given as instances take none).
-            The common ones:
+            None leaves a parameter at the laws' default. The common ones:
 
             ``basal_friction_angle`` : float or array_like
                 Bed friction angle delta, degrees; Coulomb and Voellmy
@@ -379,10 +379,16 @@ class ShallowGranularFlow(Component):
         if self._dtype not in (np.float64, np.float32):
             raise ValueError(f"dtype must be 'float64' or 'float32' (got {dtype!r})")
 
+        declared = _rheology.declarations()
+        given = {
+            name: value
+            for name, value in law_parameters.items()
+            if value is not None or name not in declared
+        }
         self._earth_pressure, self._basal = _rheology.build_laws(
             rheology,
             basal_friction,
-            law_parameters,
+            given,
             shared={"gravity": self._gravity},
             known=own_keywords(),
         )

@@ -350,6 +350,13 @@ def test_a_misspelt_parameter_of_a_law_is_named():
         Hungr(loading_stran=0.1)
 
 
+def test_none_leaves_a_law_parameter_at_its_default():
+    flow = ShallowGranularFlow(flat_grid(), basal_friction_angle=None, voellmy_xi=None)
+    assert flow.parameters["basal_friction_angle"] == 20.0
+    with pytest.raises(ValueError, match="^basal_fricton_angle: unknown keyword"):
+        ShallowGranularFlow(flat_grid(), basal_fricton_angle=None)
+
+
 def test_a_law_selected_by_name_takes_its_own_parameters_as_keywords():
     flow = ShallowGranularFlow(
         flat_grid(), rheology="hydraulic", basal_friction="pouliquen_forterre", zeta1=21.5
