@@ -31,8 +31,8 @@ import numpy as np
 from landlab import NodeStatus
 
 from .solver import kernels
-from .solver.scheme import looped_partners
-from .solver.scheme import node_table
+from .solver.layout import looped_partners
+from .solver.layout import node_table
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ class Terrain:
         cosine of the bed slope, and the bed slope that 3-D speeds are
         measured with (``grad b``, no steeper than a node's gentler facet, see
         :func:`_speed_slope`). A
-        :func:`~landlab_granularflow.solver.scheme.node_table`: the first
+        :func:`~landlab_granularflow.solver.layout.node_table`: the first
         ``n_nodes`` entries of a row are the nodes' (:attr:`rows`), the
         others padding.
     face_gravity_x, face_gravity_y : ndarray of float, shape (n_nodes,)

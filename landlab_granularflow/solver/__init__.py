@@ -10,9 +10,9 @@ from ._kernels import ACTIVE
 from ._kernels import LOOPED
 from ._kernels import OPEN
 from ._kernels import WALL
+from .instability import NumericalInstabilityError
 from .peaks import HazardPeaks
 from .scheme import FiniteVolumeSolver
-from .scheme import NumericalInstabilityError
 
 __all__ = [
     "ACTIVE",

@@ -15,7 +15,8 @@ One stage:
    :func:`._kernels.combine_stage`);
 2. velocity gradients and earth-pressure coefficients, if the closure needs
    them;
-3. the cells that friction holds at rest (:func:`._kernels.mark_static`);
+3. the cells that friction holds at rest (:func:`._kernels.mark_static`,
+   :class:`.rest.RestTest`);
 4. limited reconstruction and Rusanov fluxes on every face, and the wave
    speeds that choose the step in the first stage; node update without
    friction, the forces projected by ``G^-1``;
@@ -30,33 +31,13 @@ keeps its thickness and zero velocity bit for bit.
   material that flows towards it enters it, upwind, so that a flow
   arriving over a residual layer takes it along again once the cell is
   thicker than the film. Its mass stays in the state and in every volume.
-* A *static* cell is a cell at rest (slower than the speed that static
-  friction ``mu_0 N`` takes from it in one step) for which some lateral
-  stress between the closure's limits at rest (``K_act`` and ``K_pas`` for
-  Savage-Hutter, ``K = 1`` for the hydraulic closure) balances gravity
-  and the pressures of its neighbours on every face and on the cell as a
-  whole within static friction: a Coulomb material at rest carries any
-  statically admissible stress (Savage & Hutter 1989; the yield test of
-  an interface as in George & Iverson 2014). A static cell sends nothing
-  across its faces and its momentum is set to zero; a moving neighbour's
-  material enters it upwind, and each side of such a face feels its own
-  pressure. This is what keeps the edge of a pile at rest on a flank
-  steeper than the friction angle: the centred (Rusanov) flux of a face
-  between a pile and a thin moving edge would carry material up the
-  flank, out of the pile, for ever. For the same reason material at rest
-  that a neighbour flows into takes that flow in upwind on that face, held
-  or not.
+* A *static* cell is a cell at rest that static friction holds against
+  gravity and the pressures of its neighbours (the rest test of
+  :mod:`.rest`, which says when a cell is static and why the scheme needs
+  it). It sends nothing across its faces and its momentum is set to zero.
 
 Once a step leaves every velocity zero, the material is at rest
 (:attr:`FiniteVolumeSolver.at_rest`) and the solver takes no further step.
-
-The test cannot stop what must move: a cell is static only if friction
-alone would stop it within the step and no admissible stress drives it
-past static friction; material driven harder than that, for every
-admissible stress, is advanced by the plain scheme. On a plane steeper
-than the friction angle no cell is ever static, so the sliding layer
-accelerates as ``g (sin theta - mu cos theta)``, and a dam breaks as
-without the test wherever its pressure exceeds friction.
 
 Steps 3 and 4 are one pass, :func:`._kernels.sweep`, which keeps the fluxes
 of a few rows in cache instead of storing them and leaves each node's rate
@@ -75,40 +56,18 @@ import math
 import numpy as np
 
 from . import _kernels as kernels
+from .geometry import driving_acceleration
+from .geometry import outflow_cells
+from .geometry import sweep_terrain
+from .instability import instability_error
+from .layout import looped_partners
+from .layout import node_table
 from .region import ActiveRegion
 from .region import every_node
-from .region import fill_segments
+from .rest import RestTest
 
 #: How often a step is halved before the solver gives up on positivity.
 MAX_STEP_HALVINGS = 30
-#: Most passes of the rest test in a stage (see FiniteVolumeSolver._mark_static).
-#: After the first, each pass only removes cells, so the passes end once the
-#: flags settle; a release at rest whose rear is held by cells that cannot
-#: hold themselves takes two passes per cell of it.
-MAX_REST_PASSES = 1000
-
-#: Bytes by which the rows of a :func:`node_table` are staggered within a
-#: 4 KiB page: nine cache lines, so that up to 64 rows start on distinct
-#: sets of a cache indexed by the address within a page.
-ROW_STAGGER = 9 * 64
-
-
-class NumericalInstabilityError(RuntimeError):
-    """The state became non-finite or ran away; the message says when, where and what.
-
-    Attributes
-    ----------
-    time : float
-        Time of the state that failed, s.
-    node : int
-        The node where it failed first (a non-finite value, else the
-        fastest wave).
-    """
-
-    def __init__(self, message, time, node):
-        super().__init__(message)
-        self.time = time
-        self.node = node
 
 
 class FiniteVolumeSolver:
@@ -145,7 +104,8 @@ class FiniteVolumeSolver:
         load.
     speed_limit : float, optional
         Wave speed (m/s) above which the state counts as run away and the
-        solver stops with :class:`NumericalInstabilityError`; default none.
+        solver stops with :class:`.instability.NumericalInstabilityError`;
+        default none.
     active_region : bool, optional
         Advance only the tiles near material (default); False sweeps the
         whole raster every step, with the same results. Rasters with looped
@@ -181,12 +141,6 @@ class FiniteVolumeSolver:
         self.set_geometry(kind, terrain)
         self._dx, self._dy = (float(s) for s in spacing)
         self.earth_pressure = earth_pressure
-        # The coefficients a mass at rest may take (see kernels.mark_static);
-        # no columns: the closure's own.
-        rest_range = earth_pressure.rest_range()
-        self._k_rest = np.ascontiguousarray(
-            np.zeros((2, 0)) if rest_range is None else np.atleast_2d(rest_range), dtype=float
-        )
         self.basal_friction = basal_friction
         self.cfl = cfl
         self.speed_limit = float(speed_limit)
@@ -219,13 +173,8 @@ class FiniteVolumeSolver:
         self._normal_load = self._prediction[kernels.PREDICTED_NORMAL_LOAD, :n]
         self._normal_thickness = self._prediction[kernels.PREDICTED_NORMAL_THICKNESS, :n]
         self._factor = np.zeros(n, dtype=self._dtype)
-        # Static friction coefficients of the basal law, for the yield test
-        # of material at rest (filled once if the law's do not change).
-        self._static_friction = np.zeros(n, dtype=self._dtype)
-        # Cells that friction holds at rest, and the flags of the pass before
-        # (see kernels.mark_static).
-        self._static = np.zeros(n, dtype=np.uint8)
-        self._previous = np.zeros(n, dtype=np.uint8)
+        # Cells that friction holds at rest (see kernels.mark_static).
+        self._rest = RestTest(n, earth_pressure.rest_range(), self._dtype)
         # Nodes that moved or changed in the last step (None: no step since
         # the state was set), and the time at which the state came to rest.
         self._moving = None
@@ -258,47 +207,22 @@ class FiniteVolumeSolver:
         ):
             raise ValueError("perimeter nodes cannot be evolved cells")
         self._kind = np.ascontiguousarray(kind, dtype=np.int8).ravel()
-        # Evolved cells next to an open node, in node order: the only cells
-        # whose faces carry material out (see kernels._row_outflow).
-        is_open = kind == kernels.OPEN
-        near_open = np.zeros_like(is_open)
-        near_open[1:-1, 1:-1] = (
-            is_open[1:-1, :-2] | is_open[1:-1, 2:] | is_open[:-2, 1:-1] | is_open[2:, 1:-1]
-        )
-        self._boundary_nodes = np.flatnonzero((kind == kernels.ACTIVE) & near_open)
-        self._boundary_start = np.searchsorted(
-            self._boundary_nodes, np.arange(self._n_rows + 1) * self._n_cols
-        )
+        self._boundary_nodes, self._boundary_start = outflow_cells(kind)
         self._ghosts, self._partners = looped_partners(kind)
-        self._static_friction_known = False
+        # The first call, from the constructor, comes before the region and
+        # the rest test exist.
         if hasattr(self, "_region"):
             self._region.set_tracking(self._track_region and not self._ghosts.size)
+            self._rest.forget_static_friction()
         self.terrain = terrain
         # Basal pressure per unit bulk density and vertical thickness, for
         # closures that need the pressure (EarthPressure.needs_thickness).
         self._pressure_gravity = np.ascontiguousarray(
             terrain.rows[kernels.NORMAL_GRAVITY] * terrain.cosine, dtype=self._dtype
         )
-        # The largest driving acceleration along the bed, m/s^2, for the
-        # acceleration bound of the step (see _cfl_step).
-        evolved = self._kind == kernels.ACTIVE
-        driving = np.hypot(
-            terrain.rows[kernels.GRAVITY_X][evolved], terrain.rows[kernels.GRAVITY_Y][evolved]
-        )
-        self._acceleration = float(driving.max()) if driving.size else 0.0
-        # What the sweep reads of the terrain, in the storage precision (the
-        # terrain's own table in double precision).
-        table = terrain.table
-        if table.dtype != self._dtype:
-            table = node_table(*terrain.rows.shape, self._dtype)
-            table[:, : terrain.bed.size] = terrain.rows
-        self._terrain_arrays = (table,) + tuple(
-            np.ascontiguousarray(values, dtype=self._dtype)
-            for values in (
-                terrain.bed, terrain.face_gravity_x, terrain.face_gravity_y, terrain.face_nu_x,
-                terrain.face_nu_y,
-            )
-        )  # fmt: skip
+        # For the acceleration bound of the step (see _cfl_step).
+        self._acceleration = driving_acceleration(terrain, self._kind)
+        self._terrain_arrays = sweep_terrain(terrain, self._dtype)
 
     @property
     def dtype(self):
@@ -389,8 +313,7 @@ class FiniteVolumeSolver:
         at rest may be held."""
         self._moving = None
         self.came_to_rest = None
-        self._static.fill(0)
-        self._previous.fill(0)
+        self._rest.forget()
 
     def checkpoint(self):
         """The exact state, for a restart: a dict of arrays (copies).
@@ -540,7 +463,7 @@ class FiniteVolumeSolver:
         returns the number of nodes that move in ``out``.
         """
         return kernels.combine_stage(
-            self.segments, keep, *old, *self._predicted, self._factor, self._static,
+            self.segments, keep, *old, *self._predicted, self._factor, self._rest.static,
             self._kind, self.film_thickness, *out, self.u, self.v,
         )  # fmt: skip
 
@@ -585,7 +508,7 @@ class FiniteVolumeSolver:
         self._band_speed.fill(0.0)
         kernels.sweep(
             self._n_cols, self._dx, self._dy, state[0], self.u, self.v, self._kx, self._ky,
-            self._kind, *self._terrain_arrays, self._static, self.film_thickness,
+            self._kind, *self._terrain_arrays, self._rest.static, self.film_thickness,
             self._centripetal, self._seed_form, self._well_balanced, not self._seed_form,
             self._boundary_nodes, self._boundary_start, self._region.bands,
             self._region.spans, *self._scratch, self._band_speed, self._band_outflow,
@@ -593,45 +516,16 @@ class FiniteVolumeSolver:
         )  # fmt: skip
 
     def _mark_static(self, state, fresh):
-        """Flag the cells of ``state`` that friction holds at rest (see kernels.mark_static).
-
-        Passes until the number of static cells does not change; each
-        reads the flags of the pass before. With ``fresh`` (the first stage
-        of a step) the first pass starts from no flags, so that any cell at
-        rest may be held again; otherwise from the last stage's.
-        """
-        if not self._static_friction_known:
-            self._update_static_friction(state[0])
-        if fresh:
-            fill_segments(self._static, 0, self.segments)
-        count = None
-        for _ in range(MAX_REST_PASSES):
-            self._static, self._previous = self._previous, self._static
-            last, count = count, kernels.mark_static(
-                self.segments, self._n_cols, self._dx, self._dy, state[0], self.u, self.v,
-                self._kx, self._ky, self._kind, *self._terrain_arrays, self._static_friction,
-                self._k_rest, self.film_thickness, self._well_balanced, self._last_step,
-                self._previous, self._static,
-            )  # fmt: skip
-            if self._ghosts.size:
-                kernels.fill_looped(self._ghosts, self._partners, self._static)
-            if count == last or count == 0:
-                break
-
-    def _update_static_friction(self, thickness):
-        """The basal law's static friction coefficients for ``thickness`` (vertical, m).
-
-        Laws whose coefficients do not depend on the thickness are asked
-        once, for every node; the others before every sweep, for the region.
-        """
-        varies = self.basal_friction.static_friction_varies
-        segments = self.segments if varies else every_node(self._kind.size)
-        self.basal_friction.static_friction(
-            thickness, self.terrain.cosine, self._static_friction, segments
+        """Flag the cells of ``state`` that friction holds at rest (see :meth:`.RestTest.mark`)."""
+        looped = (self._ghosts, self._partners)
+        self._rest.update_static_friction(
+            self.basal_friction, state[0], self.terrain.cosine, self.segments, looped
         )
-        if self._ghosts.size:
-            kernels.fill_looped(self._ghosts, self._partners, self._static_friction)
-        self._static_friction_known = not varies
+        self._rest.mark(
+            self.segments, (self._n_cols, self._dx, self._dy),
+            (state[0], self.u, self.v, self._kx, self._ky), (self._kind, *self._terrain_arrays),
+            (self.film_thickness, self._well_balanced, self._last_step), looped, fresh,
+        )  # fmt: skip
 
     def _cfl_step(self, remaining, time):
         """The step: the CFL condition of the state, and an acceleration bound.
@@ -670,29 +564,15 @@ class FiniteVolumeSolver:
         return dt, float(self._band_outflow.sum()), overshot
 
     def _instability(self, time, fastest, positivity=False):
-        """The error for a state that is not finite or runs away, with where and what."""
-        state = np.stack([self.thickness, self.u, self.v])
-        broken = ~np.all(np.isfinite(state), axis=0)
-        if np.any(broken):
-            node = int(np.flatnonzero(broken)[0])
-            what = "a non-finite state"
-        elif positivity:
-            node = int(np.argmax(np.hypot(self.u, self.v)))
-            what = (
+        """The error for a state that is not finite or runs away (see :mod:`.instability`)."""
+        if positivity:
+            cause = (
                 f"no step down to 2^-{MAX_STEP_HALVINGS} of the CFL step keeps the thickness "
                 "positive"
             )
         else:
-            node = int(np.argmax(np.hypot(self.u, self.v)))
-            what = f"a wave speed of {fastest:.4g} m/s, above the limit of {self.speed_limit:.4g}"
-        row, col = divmod(node, self._n_cols)
-        h, u, v = (float(a[node]) for a in state)
-        return NumericalInstabilityError(
-            f"numerical instability at t = {time:.6g} s: {what} at node {node} (row {row}, "
-            f"column {col}): H = {h:.6g} m, u = {u:.6g} m/s, v = {v:.6g} m/s",
-            time,
-            node,
-        )
+            cause = f"a wave speed of {fastest:.4g} m/s, above the limit of {self.speed_limit:.4g}"
+        return instability_error(time, self.thickness, self.u, self.v, self._n_cols, cause)
 
     def _predict(self, state, dt):
         """The prediction after ``dt`` from the last sweep's rates, and its friction factor.
@@ -708,61 +588,3 @@ class FiniteVolumeSolver:
             self.segments,
         )
         return overshot
-
-
-def node_table(n_rows, n_nodes, dtype):
-    """A table of ``n_rows`` per-node arrays whose rows do not evict one another.
-
-    The kernels read several rows of a table at the same node at once. If a
-    row's length in bytes is a multiple of 4 KiB (16 million nodes in double
-    precision, a 4000 x 4000 raster), the same node of every row falls on
-    the same set of each cache, and the rows evict one another: the sweep of
-    a flow on a 4000 x 4000 raster took 1.45 times as long as that of the
-    same flow on a 250 x 250 one. The rows are therefore padded to a length
-    of :data:`ROW_STAGGER` bytes more than a multiple of 4 KiB.
-
-    Parameters
-    ----------
-    n_rows : int
-        Number of per-node arrays.
-    n_nodes : int
-        Number of nodes.
-    dtype : numpy dtype
-        Type of the entries.
-
-    Returns
-    -------
-    ndarray, shape (n_rows, m)
-        Zeros, C-contiguous, ``m >= n_nodes``. Kernels take the table whole
-        and index the first ``n_nodes`` entries of a row only; a row's nodes
-        are ``table[row, :n_nodes]``. The pages of zeros are allocated when
-        first written, so rows written only near a flow cost little memory.
-
-    Examples
-    --------
-    >>> table = node_table(3, 512, np.float64)
-    >>> table.shape, table.strides[0] % 4096
-    ((3, 584), 576)
-    >>> node_table(3, 512, np.float32).strides[0] % 4096
-    576
-    """
-    itemsize = np.dtype(dtype).itemsize
-    page_items = 4096 // itemsize
-    offset = ROW_STAGGER // itemsize
-    length = n_nodes + (offset - n_nodes) % page_items
-    return np.zeros((n_rows, length), dtype=dtype)
-
-
-def looped_partners(kind):
-    """Looped boundary nodes and the cells whose state they copy.
-
-    A looped node in the first (last) column stands for the node in the last
-    (first) interior column of its row; likewise for rows.
-    """
-    n_rows, n_cols = kind.shape
-    rows, cols = np.nonzero(kind == kernels.LOOPED)
-    partner_rows = np.where(rows == 0, n_rows - 2, np.where(rows == n_rows - 1, 1, rows))
-    partner_cols = np.where(cols == 0, n_cols - 2, np.where(cols == n_cols - 1, 1, cols))
-    ghosts = (rows * n_cols + cols).astype(np.intp)
-    partners = (partner_rows * n_cols + partner_cols).astype(np.intp)
-    return ghosts, partners
