@@ -10,10 +10,8 @@ they take no keywords from the component.
 """
 
 from .basal import BasalFriction
-from .basal import Coulomb
-from .basal import MuIFriction
-from .basal import PouliquenForterre
-from .basal import Voellmy
+from .coulomb import Coulomb
+from .coulomb import Voellmy
 from .earth_pressure import EarthPressure
 from .earth_pressure import Hydraulic
 from .earth_pressure import SavageHutter
@@ -21,8 +19,10 @@ from .earth_pressure import savage_hutter_coefficients
 from .hungr import Hungr
 from .mu_i import MuI
 from .mu_i import mu_i_coefficient_range
+from .mu_i_friction import MuIFriction
 from .parameters import Parameter
 from .parameters import did_you_mean
+from .pouliquen_forterre import PouliquenForterre
 
 __all__ = [
     "LAWS",

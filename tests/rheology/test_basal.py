@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from landlab_granularflow.rheology import BasalFriction
+from landlab_granularflow.rheology import Coulomb
+from landlab_granularflow.rheology import MuIFriction
+from landlab_granularflow.rheology import PouliquenForterre
+from landlab_granularflow.rheology import Voellmy
 from landlab_granularflow.rheology import build
-from landlab_granularflow.rheology.basal import Coulomb
-from landlab_granularflow.rheology.basal import MuIFriction
-from landlab_granularflow.rheology.basal import PouliquenForterre
-from landlab_granularflow.rheology.basal import Voellmy
 from landlab_granularflow.solver.region import every_node
 from tests.helpers import G
 

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from landlab_granularflow import ShallowGranularFlow
-from landlab_granularflow.rheology.basal import MuIFriction
-from landlab_granularflow.rheology.basal import PouliquenForterre
-from landlab_granularflow.rheology.basal import Voellmy
+from landlab_granularflow.rheology import MuIFriction
+from landlab_granularflow.rheology import PouliquenForterre
+from landlab_granularflow.rheology import Voellmy
 from tests.helpers import G
 from tests.helpers import centre_line
 from tests.helpers import channel
