@@ -1104,6 +1104,12 @@ def _axis_drive(
     (the one face's next to a node that is not evolved, none towards a
     wall), with the admissible coefficient that makes it least.
 
+    The cell's own pressure on both faces is the mean of the two faces'
+    (their face gravity and metric differ): a cell weighed with one face's
+    pressure is weighed differently from its mirror image, whose faces are
+    swapped, and a flow symmetric about an axis would take asymmetric rest
+    decisions.
+
     The flags say whether the material on the face above is driven up
     across it, or down, harder than static friction holds it, with the
     closure's coefficients on both sides: where one side is held, whether
@@ -1118,11 +1124,12 @@ def _axis_drive(
     p_i, p_high, g_high, mass_high = _face_drive(
         i, high, True, spacing, thickness, terrain, gravity_row, bed, face_gravity, face_nu, wb
     )  # fmt: skip
-    _, p_low, g_low, mass_low = _face_drive(
+    p_i_low, p_low, g_low, mass_low = _face_drive(
         i, low, False, spacing, thickness, terrain, gravity_row, bed, face_gravity, face_nu, wb
     )  # fmt: skip
-    c_high = p_i - p_high
-    c_low = p_i - p_low
+    p_cell = 0.5 * (p_i + p_i_low)
+    c_high = p_cell - p_high
+    c_low = p_cell - p_low
     evolved_high = _holds_state(kind[high])
     evolved_low = _holds_state(kind[low])
     held_high = _supports(

@@ -50,14 +50,12 @@ def test_open_boundaries_account_for_outflow():
 
 
 def test_mirror_symmetry():
-    """A release and terrain symmetric in y give a flow symmetric in y.
+    """A release and terrain symmetric in y give a flow symmetric in y, to round-off.
 
-    The arithmetic of mirrored cells agrees to round-off (1e-17 after some
-    steps), but the rest test decides per cell whether friction holds it
-    (see ``solver.scheme``), and a decision that a round-off difference
-    flips between two mirrored cells at the thin margin of the flow spreads
-    from there: after 3 s the depths agree to 5.2e-4 m (of 0.71 m) and the
-    centre of mass lies on the axis to 1.3e-5 m (measured).
+    Mirrored cells take the same decisions of the rest test too (see
+    ``solver._kernels._axis_drive``, which weighs a cell's two faces alike),
+    so after 3 s the depths agree to 1e-16 m and the velocities to 3e-15 m/s
+    (measured).
     """
     grid = bumpy_box()
     flow = ShallowGranularFlow(grid, rheology="savage_hutter", basal_friction_angle=10.0)
@@ -65,9 +63,9 @@ def test_mirror_symmetry():
     h = grid.at_node["granular_flow__depth"].reshape(grid.shape)
     v = grid.at_node["granular_flow__y_velocity"].reshape(grid.shape)
     assert h.max() > 0.1
-    np.testing.assert_allclose(h, h[::-1], rtol=0, atol=1e-3)
-    np.testing.assert_allclose(v, -v[::-1], rtol=0, atol=0.05)
-    assert abs(centre_of_mass(grid)[1]) < 1e-4
+    np.testing.assert_allclose(h, h[::-1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(v, -v[::-1], rtol=0, atol=1e-12)
+    assert abs(centre_of_mass(grid)[1]) < 1e-10
 
 
 def test_runout_independent_of_slope_axis():

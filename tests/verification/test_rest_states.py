@@ -237,7 +237,7 @@ def test_a_marginal_pile_on_the_flank_comes_to_rest():
     """A Savage-Hutter pile whose edge cells are close to yielding (at rest in at
     most 20 s). A rest test that weighs each face of a cell with that face's own
     pressure lets two or three cells of it creep at 0.01-0.15 m/s for
-    1,500 s and more (measured): this case is the test of such a change."""
+    1,500 s and more (measured); the mean of the two faces' holds it."""
     basin_comes_to_rest(
         seed=102189173, flank=31.508163904365897, radius=21.36838601897172,
         thickness=1.940371015677283, rheology="savage_hutter",
