@@ -21,8 +21,9 @@ How the kernels are put together for compile time (measured with
 * numba's parallel passes take a time that grows much faster than the
   size of the loop they parallelise (the sweep, with every helper inlined
   into its parallel loop, took 90 - 200 s to compile, most of it in them).
-  The two large kernels therefore make their parallel loop call one
-  function per band (:func:`_sweep_band`) or segment (:func:`_mark_range`).
+  The large kernels therefore make their parallel loop call one function
+  per band (:func:`_sweep_band`) or segment (:func:`_mark_range`,
+  :func:`_gradients_of_range`).
   Those are compiled without numba's reference counting (``_nrt=False``:
   they allocate nothing), because reference counts of the arrays handed to
   inlined helpers would leave calls inside the inner loops, and LLVM does
@@ -939,24 +940,33 @@ def velocity_gradients(
     nc = np.uintp(n_cols)
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
-        # Two loops rather than a branch on ``shear`` around the stores,
-        # which would keep the loop from vectorising.
-        if shear:
-            for i in range(first, stop):
-                du_dx, du_dy, dv_dx, dv_dy = _gradients_at(
-                    i, nc, dx, dy, thickness, u, v, kind, film
-                )
-                gradients[0, i] = du_dx
-                gradients[1, i] = du_dy
-                gradients[2, i] = dv_dx
-                gradients[3, i] = dv_dy
-        else:
-            for i in range(first, stop):
-                du_dx, _, _, dv_dy = _gradients_at(
-                    i, nc, dx, dy, thickness, u, v, kind, film
-                )
-                gradients[0, i] = du_dx
-                gradients[3, i] = dv_dy
+        _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients)
+
+
+@nb.njit(_nrt=False, **_JIT)
+def _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients):
+    """The velocity gradients of the nodes ``first <= i < stop`` (see
+    :func:`velocity_gradients`).
+
+    A function of its own, called once per segment from the parallel loop,
+    for compile time (see the module docstring).
+    """
+    # Two loops rather than a branch on ``shear`` around the stores, which
+    # would keep the loop from vectorising.
+    if shear:
+        for i in range(first, stop):
+            du_dx, du_dy, dv_dx, dv_dy = _gradients_at(
+                i, nc, dx, dy, thickness, u, v, kind, film
+            )
+            gradients[0, i] = du_dx
+            gradients[1, i] = du_dy
+            gradients[2, i] = dv_dx
+            gradients[3, i] = dv_dy
+    else:
+        for i in range(first, stop):
+            du_dx, _, _, dv_dy = _gradients_at(i, nc, dx, dy, thickness, u, v, kind, film)
+            gradients[0, i] = du_dx
+            gradients[3, i] = dv_dy
 
 
 @nb.njit(inline="always", **_JIT)
