@@ -21,8 +21,9 @@ How the kernels are put together for compile time (measured with
 * numba's parallel passes take a time that grows much faster than the
   size of the loop they parallelise (the sweep, with every helper inlined
   into its parallel loop, took 90 - 200 s to compile, most of it in them).
-  The two large kernels therefore make their parallel loop call one
-  function per band (:func:`_sweep_band`) or segment (:func:`_mark_range`).
+  The large kernels therefore make their parallel loop call one function
+  per band (:func:`_sweep_band`) or segment (:func:`_mark_range`,
+  :func:`_gradients_of_range`).
   Those are compiled without numba's reference counting (``_nrt=False``:
   they allocate nothing), because reference counts of the arrays handed to
   inlined helpers would leave calls inside the inner loops, and LLVM does
@@ -939,24 +940,33 @@ def velocity_gradients(
     nc = np.uintp(n_cols)
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
-        # Two loops rather than a branch on ``shear`` around the stores,
-        # which would keep the loop from vectorising.
-        if shear:
-            for i in range(first, stop):
-                du_dx, du_dy, dv_dx, dv_dy = _gradients_at(
-                    i, nc, dx, dy, thickness, u, v, kind, film
-                )
-                gradients[0, i] = du_dx
-                gradients[1, i] = du_dy
-                gradients[2, i] = dv_dx
-                gradients[3, i] = dv_dy
-        else:
-            for i in range(first, stop):
-                du_dx, _, _, dv_dy = _gradients_at(
-                    i, nc, dx, dy, thickness, u, v, kind, film
-                )
-                gradients[0, i] = du_dx
-                gradients[3, i] = dv_dy
+        _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients)
+
+
+@nb.njit(_nrt=False, **_JIT)
+def _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients):
+    """The velocity gradients of the nodes ``first <= i < stop`` (see
+    :func:`velocity_gradients`).
+
+    A function of its own, called once per segment from the parallel loop,
+    for compile time (see the module docstring).
+    """
+    # Two loops rather than a branch on ``shear`` around the stores, which
+    # would keep the loop from vectorising.
+    if shear:
+        for i in range(first, stop):
+            du_dx, du_dy, dv_dx, dv_dy = _gradients_at(
+                i, nc, dx, dy, thickness, u, v, kind, film
+            )
+            gradients[0, i] = du_dx
+            gradients[1, i] = du_dy
+            gradients[2, i] = dv_dx
+            gradients[3, i] = dv_dy
+    else:
+        for i in range(first, stop):
+            du_dx, _, _, dv_dy = _gradients_at(i, nc, dx, dy, thickness, u, v, kind, film)
+            gradients[0, i] = du_dx
+            gradients[3, i] = dv_dy
 
 
 @nb.njit(inline="always", **_JIT)
@@ -1104,6 +1114,12 @@ def _axis_drive(
     (the one face's next to a node that is not evolved, none towards a
     wall), with the admissible coefficient that makes it least.
 
+    The cell's own pressure on both faces is the mean of the two faces'
+    (their face gravity and metric differ): a cell weighed with one face's
+    pressure is weighed differently from its mirror image, whose faces are
+    swapped, and a flow symmetric about an axis would take asymmetric rest
+    decisions.
+
     The flags say whether the material on the face above is driven up
     across it, or down, harder than static friction holds it, with the
     closure's coefficients on both sides: where one side is held, whether
@@ -1118,11 +1134,12 @@ def _axis_drive(
     p_i, p_high, g_high, mass_high = _face_drive(
         i, high, True, spacing, thickness, terrain, gravity_row, bed, face_gravity, face_nu, wb
     )  # fmt: skip
-    _, p_low, g_low, mass_low = _face_drive(
+    p_i_low, p_low, g_low, mass_low = _face_drive(
         i, low, False, spacing, thickness, terrain, gravity_row, bed, face_gravity, face_nu, wb
     )  # fmt: skip
-    c_high = p_i - p_high
-    c_low = p_i - p_low
+    p_cell = 0.5 * (p_i + p_i_low)
+    c_high = p_cell - p_high
+    c_low = p_cell - p_low
     evolved_high = _holds_state(kind[high])
     evolved_low = _holds_state(kind[low])
     held_high = _supports(
