@@ -74,7 +74,7 @@ results are bitwise those of plain scalar loops:
   ``*args``, which numba cannot inline).
 * **The solver's tables of per-node rows have staggered rows** (the state,
   the prediction and the terrain table, see
-  :func:`~landlab_granularflow.solver.scheme.node_table`): a kernel reads
+  :func:`~landlab_granularflow.solver.layout.node_table`): a kernel reads
   several rows at the same node, and rows whose length is a multiple of
   4 KiB would fall on the same cache sets and evict one another. Their rows
   are longer than the number of nodes; the kernels index nodes only, so a
