@@ -31,7 +31,7 @@ MODELS = [
     ("voellmy", {"basal_friction": "voellmy"}),
     ("pouliquen_forterre", {"basal_friction": "pouliquen_forterre"}),
     ("mu_i friction", {"basal_friction": "mu_i"}),
-    ("float32", {"dtype": "float32"}),
+    ("float32", {"options": {"dtype": "float32"}}),
 ]
 
 _CHILD = r"""

@@ -66,7 +66,7 @@ def build_case(size, dtype="float64"):
         rheology="savage_hutter",
         basal_friction_angle=20.0,
         reference_slope=None,
-        dtype=dtype,
+        options={"dtype": dtype},
     )
     return grid, flow
 

@@ -4,7 +4,8 @@ Landlab wraps the component (``landlab.bmi.wrap_as_bmi``); frameworks that
 speak BMI (CSDMS PyMT, coupling scripts) drive it with ``initialize(config)``,
 ``set_value``, ``update_until`` and ``get_value``. The configuration is
 Landlab's YAML: a ``grid`` section, a ``clock`` section (seconds) and the
-component's keywords under ``shallow_granular_flow``;
+component's keywords under ``shallow_granular_flow`` (the numerical options
+as a mapping, ``options: {cfl: 0.3}``);
 ``landlab_granularflow/data/bmi_config.yaml`` is an example.
 
 Examples

@@ -7,12 +7,9 @@ the fields in place.
 
 import inspect
 import math
-import os
 import warnings
-from pathlib import Path
 
 import numpy as np
-import xarray as xr
 from landlab import Component
 from landlab import NodeStatus
 from landlab import RasterModelGrid
@@ -22,6 +19,9 @@ from . import terrain as _terrain
 from .field_sync import count_differences
 from .field_sync import count_state_differences
 from .field_sync import write_state
+from .options import OPTION_UNITS
+from .options import NumericalOptions
+from .options import numerical_options
 from .rheology.parameters import qualified_name
 from .solver import ACTIVE
 from .solver import LOOPED
@@ -37,7 +37,6 @@ from .validate import positive
 FILM_FRACTION = 5e-4
 #: Film thickness used while the grid holds no material yet, m.
 FALLBACK_FILM_THICKNESS = 1e-6
-#: Fields that carry the flow state between calls of ``run_one_step``.
 #: Lowest runaway speed limit, m/s (see ``_load_state``): thin films at
 #: the sharp edges of a fresh release can flash past 100 m/s for a moment.
 SPEED_FLOOR = 1000.0
@@ -47,21 +46,12 @@ PEAK_FIELDS = tuple(
     f"granular_flow__{name}"
     for name in ("max_depth", "max_speed", "max_pressure", "max_momentum_flux", "arrival_time")
 )
-#: The solver arrays of a checkpoint (see ShallowGranularFlow.write_checkpoint).
-CHECKPOINT_STATE = ("thickness", "qx", "qy", "u", "v", "kx", "ky")
-
+#: Fields that carry the flow state between calls of ``run_one_step``.
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
 
 #: Units of the component's own parameters that are quantities (the laws
-#: declare theirs).
-OWN_PARAMETER_UNITS = {
-    "reference_slope": "degree",
-    "density": "kg m-3",
-    "cfl": "1",
-    "gravity": "m s-2",
-    "film_thickness": "m",
-    "arrival_depth": "m",
-}
+#: and the options declare theirs).
+OWN_PARAMETER_UNITS = {"reference_slope": "degree", "density": "kg m-3", "gravity": "m s-2"}
 
 
 class ShallowGranularFlow(Component):
@@ -247,15 +237,9 @@ class ShallowGranularFlow(Component):
         basal_friction="coulomb",
         reference_slope=None,
         density=2000.0,
-        cfl=0.4,
         gravity=9.81,
-        pressure_form="seed",
         centripetal_friction=True,
-        hydrostatic_reconstruction=False,
-        film_thickness=None,
-        arrival_depth=0.01,
-        active_region=True,
-        dtype="float64",
+        options=None,
         **law_parameters,
     ):
         """
@@ -282,61 +266,45 @@ class ShallowGranularFlow(Component):
             runs on the DEM itself.
         density : float, optional
             Bulk density, kg/m^3 (for the pressure map).
-        cfl : float, optional
-            Courant number of the adaptive step, in (0, 0.5].
         gravity : float, optional
             Gravitational acceleration, m/s^2.
-        pressure_form : {"seed", "conservative"}, optional
-            Where K enters the pressure term: outside the gradient (the seed
-            paper's Eq. 1; robust when K switches between cells) or inside
-            the face flux. Identical for a uniform K.
         centripetal_friction : bool, optional
             Add the centripetal acceleration on curved beds to the normal
             stress that feeds friction (DEM mode).
-        hydrostatic_reconstruction : bool, optional
-            Well-balanced treatment of the bed for lakes at rest
-            (reference-plane mode only: on steep DEMs it clips gravity).
-        film_thickness : float or None, optional
-            Residual thickness, m: material this thin or thinner holds still
-            (velocity zero), stays in the deposit and is taken along again by
-            a flow that arrives over it. Default 5e-4 times the thickest
-            release, fixed at the first step.
-        arrival_depth : float, optional
-            Depth that defines the arrival time, m; the peak speed, pressure
-            and momentum flux count only material deeper than this.
-        active_region : bool, optional
-            Advance only the tiles of the grid near material (default), so
-            that the cost of a step grows with the flowing area rather than
-            the DEM; False sweeps the whole grid every step. The results
-            are the same.
-        dtype : {"float64", "float32"}, optional
-            Storage precision of the solver's state (the fields stay
-            float64, the arithmetic double precision): ``"float32"`` halves
-            the memory of a run and its memory traffic, at the cost of
-            rounding the state to about 7 significant digits every step.
+        options : NumericalOptions or dict, optional
+            The numerical options (the Courant number, the film thickness,
+            the arrival depth, the storage precision, ...): a
+            :class:`~landlab_granularflow.options.NumericalOptions`, a dict
+            of some of its fields, or None (default) for the defaults.
         **law_parameters
             Parameters of the laws selected by name, each passed on to every
             one of the two that declares it (see each law's
             ``declared_parameters``; laws given as instances take none).
-            None leaves a parameter at the laws' default. The common ones:
+            None leaves a parameter at the laws' default. A quantity may be
+            given as the name of a node field, as Landlab components take
+            fields: its values when the component is made are the map. The
+            common ones:
 
-            ``basal_friction_angle`` : float or array_like
+            ``basal_friction_angle`` : float, array_like or str
                 Bed friction angle delta, degrees; Coulomb and Voellmy
                 ``mu = tan(delta)``, and the basal angle of the Savage-Hutter
-                and Hungr closures. One value per node gives a friction map.
-                Default: the laws' own, 20 degrees.
+                and Hungr closures. One value per node (or a field's name)
+                gives a friction map. Default: the laws' own, 20 degrees.
             ``internal_friction_angle`` : float
                 Internal friction angle phi, degrees (Savage-Hutter, Hungr);
                 default 30.
-            ``voellmy_xi`` : float or array_like
+            ``voellmy_xi`` : float, array_like or str
                 Voellmy's turbulence coefficient xi, m/s^2 (one value per
-                node gives a map); default 1000.
+                node, or a field's name, gives a map); default 1000.
 
         Raises
         ------
         ValueError
-            If a parameter is out of its range, if a keyword is neither the
-            component's nor any law's (a misspelt name), or if a law
+            If a parameter or an option is out of its range, if a numerical
+            option is given as a keyword (it belongs in ``options``), if a
+            keyword is neither the component's nor any law's (a misspelt
+            name), if a law parameter names a field the grid does not have
+            at nodes, or if a law
             parameter is given that neither selected law takes (an angle for
             the Pouliquen-Forterre law, say, or any of them with both laws
             given as instances): it is refused by name rather than silently
@@ -351,37 +319,28 @@ class ShallowGranularFlow(Component):
             positive(spacing, f"the grid spacing {axis}")
         self._gravity = positive(gravity, "gravity")
         self._density = positive(density, "density")
-        self._cfl = positive(cfl, "cfl")
-        if self._cfl > 0.5:
-            raise ValueError(f"cfl must be in (0, 0.5] for positivity (got {cfl!r})")
-        self._arrival_depth = positive(arrival_depth, "arrival_depth")
-        self._film = None if film_thickness is None else positive(film_thickness, "film_thickness")
-        if pressure_form not in ("seed", "conservative"):
-            raise ValueError(
-                f"pressure_form must be 'seed' or 'conservative' (got {pressure_form!r})"
-            )
-        self._pressure_form = pressure_form
         self._centripetal = bool(centripetal_friction)
+        moved = sorted(set(law_parameters) & set(NumericalOptions.names()))
+        if moved:
+            raise ValueError(
+                f"{', '.join(moved)}: a numerical option, not a keyword; pass it in options "
+                f"(options={{{moved[0]!r}: ...}} or NumericalOptions({moved[0]}=...))"
+            )
+        self._options = numerical_options(options)
         if reference_slope is not None:
             reference_slope = float(angle_in_degrees(reference_slope, "reference_slope"))
-        elif hydrostatic_reconstruction:
+        elif self._options.hydrostatic_reconstruction:
             raise ValueError(
                 "hydrostatic_reconstruction needs reference_slope: on a DEM the "
                 "first-order bed step clips gravity on steep slopes"
             )
         self._reference_slope = reference_slope
-        self._well_balanced = bool(hydrostatic_reconstruction)
-        self._active_region = bool(active_region)
-        try:
-            self._dtype = np.dtype(dtype)
-        except TypeError:
-            self._dtype = None
-        if self._dtype not in (np.float64, np.float32):
-            raise ValueError(f"dtype must be 'float64' or 'float32' (got {dtype!r})")
+        # The film thickness changes once, at the first step, if not given.
+        self._film = self._options.film_thickness
 
         declared = _rheology.declarations()
         given = {
-            name: value
+            name: _field_values(grid, name, value) if name in declared else value
             for name, value in law_parameters.items()
             if value is not None or name not in declared
         }
@@ -411,7 +370,7 @@ class ShallowGranularFlow(Component):
         self._peaks = HazardPeaks(
             *(grid.at_node[name] for name in PEAK_FIELDS),
             density=self._density,
-            arrival_depth=self._arrival_depth,
+            arrival_depth=self._options.arrival_depth,
         )
 
     @property
@@ -502,6 +461,14 @@ class ShallowGranularFlow(Component):
         return self._film
 
     @property
+    def options(self):
+        """The run's :class:`~landlab_granularflow.options.NumericalOptions`.
+
+        The ``film_thickness`` as given; :attr:`film_thickness` is the one in use.
+        """
+        return self._options
+
+    @property
     def earth_pressure(self):
         """The lateral stress closure in use."""
         return self._earth_pressure
@@ -530,14 +497,14 @@ class ShallowGranularFlow(Component):
             **self._law_entries(lambda law: law.parameters()),
             "reference_slope": self._reference_slope,
             "density": self._density,
-            "cfl": self._cfl,
+            "cfl": self._options.cfl,
             "gravity": self._gravity,
-            "pressure_form": self._pressure_form,
+            "pressure_form": self._options.pressure_form,
             "centripetal_friction": self._centripetal,
-            "hydrostatic_reconstruction": self._well_balanced,
-            "dtype": str(self._dtype),
+            "hydrostatic_reconstruction": self._options.hydrostatic_reconstruction,
+            "dtype": self._options.dtype,
             "film_thickness": self._film,
-            "arrival_depth": self._arrival_depth,
+            "arrival_depth": self._options.arrival_depth,
         }
 
     @property
@@ -554,7 +521,13 @@ class ShallowGranularFlow(Component):
         >>> units["basal_voellmy_xi"], units["rheology_internal_friction_angle"]
         ('m s-2', 'degree')
         """
-        return {**self._law_entries(lambda law: law.parameter_units()), **OWN_PARAMETER_UNITS}
+        units = {
+            **self._law_entries(lambda law: law.parameter_units()),
+            **OWN_PARAMETER_UNITS,
+            **OPTION_UNITS,
+        }
+        # In the order of the parameters, as a file's attribute_units lists them.
+        return {name: units[name] for name in self.parameters if name in units}
 
     def _law_entries(self, read):
         """``read(law)`` of both laws in one dict, each name with its law's prefix."""
@@ -608,107 +581,57 @@ class ShallowGranularFlow(Component):
         self._steps += steps
         self._store_state()
 
-    # -- checkpoints --------------------------------------------------------
+    # -- restarts -----------------------------------------------------------
 
-    def write_checkpoint(self, path):
-        """Write everything a restart needs to a NetCDF file.
+    def snapshot(self):
+        """Everything a restart needs, exactly (see :mod:`landlab_granularflow.io.checkpoint`).
 
-        The solver's exact state (not the rounded fields), the hazard maps,
-        the clock and the counters. The file is written under a temporary
-        name and renamed, so an interrupted write never leaves a broken
-        checkpoint behind.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-            The checkpoint file.
-
-        Examples
-        --------
-        >>> import tempfile, pathlib
-        >>> from landlab import RasterModelGrid
-        >>> grid = RasterModelGrid((5, 8), xy_spacing=1.0)
-        >>> _ = grid.add_field("topographic__elevation", -0.6 * grid.x_of_node, at="node")
-        >>> h = grid.add_zeros("granular_flow__depth", at="node")
-        >>> h[grid.core_nodes[:4]] = 0.5
-        >>> flow = ShallowGranularFlow(grid)
-        >>> flow.run_one_step(0.5)
-        >>> with tempfile.TemporaryDirectory() as folder:
-        ...     path = pathlib.Path(folder) / "checkpoint.nc"
-        ...     flow.write_checkpoint(path)
-        ...     again = ShallowGranularFlow(grid)
-        ...     again.read_checkpoint(path)
-        >>> again.elapsed_time, again.substeps == flow.substeps
-        (0.5, True)
+        Returns
+        -------
+        dict
+            ``state``: the solver's arrays by name (the exact state, not the
+            rounded fields); ``maps``: the hazard maps by field name;
+            ``clock``: ``elapsed_time``, ``volume_outflow``,
+            ``last_substep``, ``substeps``, ``film_thickness`` and
+            ``came_to_rest`` (the last two None while unset). All copies.
         """
         self._prepare()
-        solver = self._solver
-        state = {name: ("node", values) for name, values in solver.checkpoint().items()}
-        maps = {name: ("node", self._grid.at_node[name].copy()) for name in PEAK_FIELDS}
-        elevation = ("node", self._grid.at_node["topographic__elevation"].copy())
-        dataset = xr.Dataset(
-            {**state, **maps, "topographic__elevation": elevation},
-            attrs={
-                "checkpoint_of": "ShallowGranularFlow",
-                "shape": list(self._grid.shape),
+        return {
+            "state": self._solver.checkpoint(),
+            "maps": {name: self._grid.at_node[name].copy() for name in PEAK_FIELDS},
+            "clock": {
                 "elapsed_time": self._time,
                 "volume_outflow": self._outflow,
                 "last_substep": self._last_step,
                 "substeps": self._steps,
-                "film_thickness": self._film if self._film is not None else -1.0,
-                "came_to_rest": -1.0 if self.came_to_rest is None else self.came_to_rest,
+                "film_thickness": self._film,
+                "came_to_rest": self.came_to_rest,
             },
-        )
-        path = Path(path)
-        partial = path.with_name(path.name + ".partial")
-        dataset.to_netcdf(partial)
-        os.replace(partial, path)
+        }
 
-    def read_checkpoint(self, path):
-        """Continue from a checkpoint of :meth:`write_checkpoint`.
+    def restore(self, snapshot):
+        """Continue from a :meth:`snapshot` of a component made alike on this grid and DEM.
 
-        The component must have been made with the same parameters on a
-        grid of the same shape and DEM; the run then goes on exactly as if
-        it had never stopped. The fields are overwritten with the
-        checkpoint's state and maps.
-
-        Raises
-        ------
-        ValueError
-            If the file is not a checkpoint of this component's grid.
+        The run then goes on exactly as if it had never stopped; the fields
+        are overwritten with the snapshot's state and maps.
         """
-        with xr.open_dataset(path) as opened:
-            checkpoint = opened.load()
-        grid = self._grid
-        if checkpoint.attrs.get("checkpoint_of") != "ShallowGranularFlow":
-            raise ValueError(f"{str(path)!r} is not a ShallowGranularFlow checkpoint")
-        if tuple(np.atleast_1d(checkpoint.attrs["shape"])) != grid.shape:
-            raise ValueError(
-                f"checkpoint {str(path)!r} is of a {tuple(checkpoint.attrs['shape'])} grid, "
-                f"this one is {grid.shape}"
-            )
-        if count_differences(
-            checkpoint["topographic__elevation"].values, grid.at_node["topographic__elevation"]
-        ):
-            raise ValueError(f"checkpoint {str(path)!r} was written on another DEM")
         self._prepare()
-        rest = float(checkpoint.attrs.get("came_to_rest", -1.0))
+        clock = snapshot["clock"]
+        rest = clock["came_to_rest"]
         self._solver.restore(
-            {name: checkpoint[name].values for name in CHECKPOINT_STATE},
-            float(checkpoint.attrs["last_substep"]),
-            came_to_rest=rest if rest >= 0.0 else None,
+            snapshot["state"],
+            float(clock["last_substep"]),
+            came_to_rest=None if rest is None else float(rest),
         )
         for name in PEAK_FIELDS:
-            grid.at_node[name][:] = checkpoint[name].values
-        attrs = checkpoint.attrs
-        self._time = float(attrs["elapsed_time"])
-        self._outflow = float(attrs["volume_outflow"])
-        self._last_step = float(attrs["last_substep"])
-        self._steps = int(attrs["substeps"])
-        film = float(attrs["film_thickness"])
-        if film > 0.0:
-            self._film = film
-            self._solver.film_thickness = film
+            self._grid.at_node[name][:] = snapshot["maps"][name]
+        self._time = float(clock["elapsed_time"])
+        self._outflow = float(clock["volume_outflow"])
+        self._last_step = float(clock["last_substep"])
+        self._steps = int(clock["substeps"])
+        if clock["film_thickness"] is not None:
+            self._film = float(clock["film_thickness"])
+            self._solver.film_thickness = self._film
         self._store_everything = True
         self._store_state()
 
@@ -735,8 +658,9 @@ class ShallowGranularFlow(Component):
         z = _terrain.periodic_bed(grid.at_node["topographic__elevation"].reshape(grid.shape), kind)
         if self._reference_slope is None:
             return _terrain.dem_terrain(z, kind, grid.dx, grid.dy, self._gravity)
+        well_balanced = self._options.hydrostatic_reconstruction
         return _terrain.reference_plane_terrain(
-            z, kind, grid.dx, grid.dy, self._gravity, self._reference_slope, self._well_balanced
+            z, kind, grid.dx, grid.dy, self._gravity, self._reference_slope, well_balanced
         )
 
     def _prepare(self):
@@ -758,13 +682,13 @@ class ShallowGranularFlow(Component):
                     terrain,
                     self._earth_pressure,
                     self._basal,
-                    cfl=self._cfl,
+                    cfl=self._options.cfl,
                     film_thickness=self._film or FALLBACK_FILM_THICKNESS,
-                    pressure_form=self._pressure_form,
-                    hydrostatic_reconstruction=self._well_balanced,
+                    pressure_form=self._options.pressure_form,
+                    hydrostatic_reconstruction=self._options.hydrostatic_reconstruction,
                     centripetal_friction=self._centripetal,
-                    active_region=self._active_region,
-                    dtype=self._dtype,
+                    active_region=self._options.active_region,
+                    dtype=np.dtype(self._options.dtype),
                 )
             else:
                 self._solver.set_geometry(kind, terrain)
@@ -854,6 +778,36 @@ def own_keywords():
         for name, parameter in inspect.signature(ShallowGranularFlow).parameters.items()
         if parameter.kind is inspect.Parameter.KEYWORD_ONLY
     }
+
+
+def _field_values(grid, name, value):
+    """The law parameter ``name`` with a field name (a string) replaced by a copy of the field.
+
+    Only quantities can be maps; a string for a setting (a closure's
+    ``switch``, say) is the setting's value.
+
+    Examples
+    --------
+    >>> from landlab import RasterModelGrid
+    >>> grid = RasterModelGrid((3, 3))
+    >>> _ = grid.add_ones("friction", at="node")
+    >>> _field_values(grid, "basal_friction_angle", "friction")[:3]
+    array([1., 1., 1.])
+    >>> _field_values(grid, "switch", "divergence")
+    'divergence'
+    >>> _field_values(grid, "voellmy_xi", "xi")
+    Traceback (most recent call last):
+    ...
+    ValueError: voellmy_xi: the grid has no field 'xi' at nodes (a string names a node field, ...)
+    """
+    if not (isinstance(value, str) and _rheology.declarations()[name].is_quantity):
+        return value
+    if not grid.has_field(value, at="node"):
+        raise ValueError(
+            f"{name}: the grid has no field {value!r} at nodes (a string names a node field, "
+            f"one value per node; the node fields are {sorted(grid.at_node)})"
+        )
+    return grid.at_node[value].copy()
 
 
 def _check_at_nodes(values, valid, name, requirement):

@@ -22,6 +22,7 @@ paths are relative to the file::
     [model]                       # keywords of ShallowGranularFlow
     rheology = "savage_hutter"    # or a table: {name = "mu_i", mu_s = 0.4}
     basal_friction_angle = 22.0   # a parameter of a law selected by name
+    # cfl = 0.3                   # a numerical option (NumericalOptions)
 
     [run]
     duration = 120.0              # s, simulated
@@ -40,8 +41,10 @@ names a CRS must be in the DEM's. The summary tells how much material
 left, by side of the grid and at NoData cells, and the main exits
 (:mod:`landlab_granularflow.outflow`). :func:`load_config` checks everything before a run starts
 (unknown tables and entries, and the type and range of every entry: a
-``[model]`` entry must be a keyword of the component or a parameter that a
-selected law declares, of the type of its default) and names the file, the
+``[model]`` entry must be a keyword of the component, a numerical option
+(:class:`~landlab_granularflow.options.NumericalOptions`, passed on as the
+component's ``options``) or a parameter that a selected law declares, of
+the type of its default) and names the file, the
 entry and what it must be; :func:`run` does the job and returns its summary.
 
 Output and restart
@@ -51,7 +54,7 @@ With an output folder, :func:`run` writes the NetCDF file frame by frame
 :func:`~landlab_granularflow.driver.advance` to each output time): at any
 moment it holds every completed frame. After each frame is on disk, a
 checkpoint of the component
-(:meth:`~landlab_granularflow.ShallowGranularFlow.write_checkpoint`) is
+(:func:`~landlab_granularflow.io.checkpoint.write_checkpoint`) is
 written next to it, ``runout.checkpoint.nc`` for ``runout.nc``. A run that
 is killed leaves both; ``run(config, folder, resume=True)`` (on the command
 line ``granularflow run CONFIG.toml --resume``) continues it from the
@@ -76,11 +79,14 @@ from . import rheology as _rheology
 from .component import ShallowGranularFlow
 from .component import own_keywords
 from .driver import advance
+from .io.checkpoint import read_checkpoint
+from .io.checkpoint import write_checkpoint
 from .io.dem import FORMAT_OF_SUFFIX
 from .io.dem import NODATA_MODES
 from .io.dem import read_dem
 from .io.dem import read_raster
 from .io.recorder import Recorder
+from .options import NumericalOptions
 from .outflow import OutflowTracker
 from .outflow import open_nodes
 from .outflow import outflow_by_edge
@@ -315,18 +321,22 @@ def build_component_keywords(model, *, where="the configuration"):
     """Turn a ``[model]`` table into keywords of :class:`ShallowGranularFlow`.
 
     ``rheology`` and ``basal_friction`` may be strings or tables with a
-    ``name`` and the class's own parameters; tables become instances. Every
+    ``name`` and the class's own parameters; tables become instances. The
+    numerical options (:class:`~landlab_granularflow.options.NumericalOptions`)
+    are entries of the table too and become the ``options`` dict. Every
     other entry must be a keyword of the component or a parameter that a law
-    selected by name declares, and have the type of its default (a number for
-    a number or None, true or false for a boolean, a string for a string);
-    the component checks the values.
+    selected by name declares. Each must have the type of its default (a
+    number for a number or None, true or false for a boolean, a string for a
+    string); the component checks the values.
 
     Examples
     --------
     >>> keywords = build_component_keywords({"rheology": {"name": "hungr",
-    ...     "loading_strain": 0.1}, "basal_friction_angle": 25.0})
+    ...     "loading_strain": 0.1}, "basal_friction_angle": 25.0, "cfl": 0.3})
     >>> type(keywords["rheology"]).__name__, keywords["basal_friction_angle"]
     ('Hungr', 25.0)
+    >>> keywords["options"]
+    {'cfl': 0.3}
     >>> build_component_keywords({"basal_fricton_angle": 20.0})
     Traceback (most recent call last):
     ...
@@ -336,18 +346,28 @@ def build_component_keywords(model, *, where="the configuration"):
     ...
     landlab_granularflow.runner.ConfigError: the configuration: [model] density must be a number ...
     """
-    own = own_keywords()
-    keywords = dict(model)
+    # The table is flat: ``options`` is made of its entries, not an entry itself.
+    own = {name: p.default for name, p in own_keywords().items() if name != "options"}
+    numerics = NumericalOptions.defaults()
+    keywords, options = {}, {}
     for name, value in model.items():
         if isinstance(value, dict) and name in _rheology.LAWS:
             keywords[name] = _instance(value, _rheology.LAWS[name], name, where)
-        elif name in own:
-            _check_model_type(name, value, own[name].default, where)
-    laws = {name: keywords.get(name, own[name].default) for name in _rheology.LAWS}
-    law_parameters = [name for name in model if name not in own]
+            continue
+        if name in numerics:
+            _check_model_type(name, value, numerics[name], where)
+            options[name] = value
+            continue
+        if name in own:
+            _check_model_type(name, value, own[name], where)
+        keywords[name] = value
+    if options:
+        keywords["options"] = options
+    laws = {name: keywords.get(name, own[name]) for name in _rheology.LAWS}
+    law_parameters = [name for name in model if name not in own and name not in numerics]
     try:
         _rheology.check_law_keywords(
-            laws["rheology"], laws["basal_friction"], law_parameters, known=own
+            laws["rheology"], laws["basal_friction"], law_parameters, known=[*own, *numerics]
         )
     except ValueError as error:
         raise ConfigError(f"{where}: [model] {error}") from None
@@ -493,7 +513,7 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         recorder.record_if_due()
         tracker.update()
         if checkpoint is not None:
-            flow.write_checkpoint(checkpoint)
+            write_checkpoint(flow, checkpoint)
         if progress is not None:
             progress(flow.elapsed_time, config.duration)
 
@@ -534,7 +554,7 @@ def _recorder(flow, config, folder, resume):
             f"cannot resume from {str(checkpoint)!r}: the run's NetCDF file {str(netcdf)!r} "
             "is missing"
         )
-    flow.read_checkpoint(checkpoint)
+    read_checkpoint(flow, checkpoint)
     return Recorder.resume(flow, netcdf), checkpoint, True
 
 

@@ -35,7 +35,7 @@ def slope_case(active_region, rheology="savage_hutter"):
         grid,
         **closure(rheology, 30.0),
         basal_friction_angle=friction,
-        active_region=active_region,
+        options={"active_region": active_region},
     )
     return grid, flow
 
@@ -53,8 +53,7 @@ def heap_case(active_region, rheology="hydraulic"):
         rheology=rheology,
         basal_friction_angle=25.0,
         reference_slope=10.0,
-        hydrostatic_reconstruction=True,
-        active_region=active_region,
+        options={"hydrostatic_reconstruction": True, "active_region": active_region},
     )
     return grid, flow
 

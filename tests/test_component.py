@@ -12,6 +12,7 @@ from landlab.components import COMPONENTS
 from landlab_granularflow import Coulomb
 from landlab_granularflow import Hydraulic
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.options import NumericalOptions
 
 KEYS = {"dtype", "intent", "optional", "units", "mapping", "doc"}
 
@@ -82,11 +83,17 @@ def test_requires_a_raster_grid():
         ({"internal_friction_angle": 90.0}, "internal_friction_angle"),
         ({"reference_slope": 95.0}, "reference_slope"),
         ({"density": 0.0}, "density must be a positive number"),
-        ({"cfl": 0.7}, "cfl must be in"),
+        ({"options": {"cfl": 0.7}}, "cfl must be in"),
         ({"gravity": -9.81}, "gravity"),
-        ({"pressure_form": "weak"}, "pressure_form"),
-        ({"hydrostatic_reconstruction": True}, "needs reference_slope"),
-        ({"film_thickness": 0.0}, "film_thickness"),
+        ({"options": {"pressure_form": "weak"}}, "pressure_form"),
+        ({"options": {"hydrostatic_reconstruction": True}}, "needs reference_slope"),
+        ({"options": {"film_thickness": 0.0}}, "film_thickness"),
+        ({"options": {"arrival_depth": -1.0}}, "arrival_depth must be a positive number"),
+        ({"options": {"dtype": "float16"}}, "dtype must be 'float64' or 'float32'"),
+        ({"options": {"clf": 0.3}}, r"clf: not a numerical option \(did you mean cfl\?\)"),
+        ({"options": [("cfl", 0.3)]}, "options must be a NumericalOptions, a dict"),
+        ({"cfl": 0.3}, r"cfl: a numerical option, not a keyword; pass it in options"),
+        ({"dtype": "float32", "film_thickness": 0.1}, r"dtype, film_thickness: a numerical"),
     ],
 )
 def test_bad_parameters_raise_value_error(kwargs, message):
@@ -125,6 +132,45 @@ def test_objects_can_be_passed_and_parameters_are_reported():
     assert flow.parameters["rheology"] == "hydraulic"
     assert flow.parameters["basal_friction_angle"] == 12.0
     assert flow.basal_friction.coefficient == pytest.approx(math.tan(math.radians(12.0)))
+
+
+def test_options_as_an_object_or_a_dict_are_the_same_run():
+    by_dict = ShallowGranularFlow(make_grid(), options={"cfl": 0.3, "dtype": "float32"})
+    by_object = ShallowGranularFlow(make_grid(), options=NumericalOptions(cfl=0.3, dtype="float32"))
+    assert by_dict.options == by_object.options == NumericalOptions(cfl=0.3, dtype=np.float32)
+    assert (by_dict.parameters["cfl"], by_dict.parameters["dtype"]) == (0.3, "float32")
+    assert ShallowGranularFlow(make_grid()).options == NumericalOptions()
+
+
+def sloping_grid_with_friction_field():
+    grid = make_grid((8, 9))
+    grid.at_node["topographic__elevation"][:] = -0.5 * grid.x_of_node
+    grid.at_node["granular_flow__depth"][grid.core_nodes] = 0.5
+    grid.add_field("friction", np.where(grid.x_of_node < 8.0, 10.0, 30.0), at="node")
+    return grid
+
+
+def test_a_friction_map_may_be_given_as_a_field_name():
+    by_name, by_array = sloping_grid_with_friction_field(), sloping_grid_with_friction_field()
+    named = ShallowGranularFlow(by_name, basal_friction_angle="friction")
+    given = ShallowGranularFlow(by_array, basal_friction_angle=by_array.at_node["friction"])
+    np.testing.assert_array_equal(
+        named.parameters["basal_friction_angle"], by_name.at_node["friction"]
+    )
+    by_name.at_node["friction"][:] = 0.0  # read when the component is made
+    for flow in (named, given):
+        flow.run_one_step(0.5)
+    for field in ("granular_flow__depth", "granular_flow__x_velocity"):
+        np.testing.assert_array_equal(by_name.at_node[field], by_array.at_node[field])
+
+
+def test_a_missing_friction_field_is_named():
+    grid = sloping_grid_with_friction_field()
+    with pytest.raises(ValueError, match="voellmy_xi: the grid has no field 'xi' at nodes"):
+        ShallowGranularFlow(grid, basal_friction="voellmy", voellmy_xi="xi")
+    # A string that is the value of a setting, not a quantity, is no field name.
+    flow = ShallowGranularFlow(grid, switch="componentwise")
+    assert flow.parameters["rheology_switch"] == "componentwise"
 
 
 def test_advances_exactly_dt_and_tracks_time():

@@ -9,6 +9,8 @@ from landlab import RasterModelGrid
 
 from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.io.checkpoint import read_checkpoint
+from landlab_granularflow.io.checkpoint import write_checkpoint
 
 from .helpers import periodic_channel
 
@@ -44,12 +46,12 @@ def test_a_resumed_run_equals_an_uninterrupted_one(tmp_path, rheology):
     interrupted = ShallowGranularFlow(first, rheology=rheology)
     for _ in range(3):
         interrupted.run_one_step(1.0)
-    interrupted.write_checkpoint(tmp_path / "checkpoint.nc")
+    write_checkpoint(interrupted, tmp_path / "checkpoint.nc")
     del interrupted, first
 
     resumed_grid = slope()  # a fresh grid: the release, not the state at 3 s
     resumed = ShallowGranularFlow(resumed_grid, rheology=rheology)
-    resumed.read_checkpoint(tmp_path / "checkpoint.nc")
+    read_checkpoint(resumed, tmp_path / "checkpoint.nc")
     assert resumed.elapsed_time == 3.0
     for _ in range(3):
         resumed.run_one_step(1.0)
@@ -62,14 +64,14 @@ def test_checkpoints_of_other_grids_are_refused(tmp_path):
     grid = slope()
     flow = ShallowGranularFlow(grid)
     flow.run_one_step(0.5)
-    flow.write_checkpoint(tmp_path / "c.nc")
+    write_checkpoint(flow, tmp_path / "c.nc")
     assert not (tmp_path / "c.nc.partial").exists()
     with pytest.raises(ValueError, match="grid"):
-        ShallowGranularFlow(slope((30, 51))).read_checkpoint(tmp_path / "c.nc")
+        read_checkpoint(ShallowGranularFlow(slope((30, 51))), tmp_path / "c.nc")
     other = slope()
     other.at_node["topographic__elevation"][100] += 1.0
     with pytest.raises(ValueError, match="another DEM"):
-        ShallowGranularFlow(other).read_checkpoint(tmp_path / "c.nc")
+        read_checkpoint(ShallowGranularFlow(other), tmp_path / "c.nc")
 
 
 def test_a_checkpoint_brings_no_material_onto_boundaries(tmp_path):
@@ -81,11 +83,11 @@ def test_a_checkpoint_brings_no_material_onto_boundaries(tmp_path):
     flow.run_one_step(2.0)
     ends = looped.status_at_node == NodeStatus.LOOPED
     assert np.any(looped.at_node["granular_flow__depth"][ends] > 0.0)
-    flow.write_checkpoint(tmp_path / "c.nc")
+    write_checkpoint(flow, tmp_path / "c.nc")
     walled = periodic_channel(30, 1.0)
     walled.set_closed_boundaries_at_grid_edges(True, True, True, True)
     again = ShallowGranularFlow(walled, rheology="hydraulic", basal_friction_angle=5.0)
-    again.read_checkpoint(tmp_path / "c.nc")
+    read_checkpoint(again, tmp_path / "c.nc")
     assert np.all(walled.at_node["granular_flow__depth"][ends] == 0.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no "boundary node(s) hold material"

@@ -10,9 +10,12 @@ CRS being kept in ``grid.at_grid["georeference__crs"]`` (:data:`CRS_FIELD`).
 :func:`dataset_to_grid` read it back; :func:`open_run` takes a run as a file
 or a Dataset and checks that it is one, and :func:`export_maps` writes its
 maps as GeoTIFF or ESRI ASCII rasters. :func:`read_vector_file` reads the
-polygons and lines of GeoJSON files and shapefiles.
+polygons and lines of GeoJSON files and shapefiles. :func:`write_checkpoint`
+and :func:`read_checkpoint` keep a component's exact state for a restart.
 """
 
+from .checkpoint import read_checkpoint
+from .checkpoint import write_checkpoint
 from .dem import Raster
 from .dem import grid_from_raster
 from .dem import read_dem
@@ -40,11 +43,13 @@ __all__ = [
     "georeference_of",
     "grid_from_raster",
     "open_run",
+    "read_checkpoint",
     "read_dem",
     "read_raster",
     "read_run",
     "read_vector_file",
     "run_parameters",
     "set_crs",
+    "write_checkpoint",
     "write_run",
 ]

@@ -172,7 +172,7 @@ class Recorder:
         """Continue recording into the file of an interrupted run.
 
         ``flow`` must be the run's component brought back to a time of the
-        run, with :meth:`ShallowGranularFlow.read_checkpoint`. The frames of
+        run, with :func:`~landlab_granularflow.io.checkpoint.read_checkpoint`. The frames of
         the file up to that time are kept (later ones, written after the
         checkpoint, are dropped: the run computes them again) and the
         recorder goes on with the file's interval, fields and CRS, writing

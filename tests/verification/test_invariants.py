@@ -102,7 +102,7 @@ def test_lake_at_rest_over_bumps_is_preserved():
         rheology="hydraulic",
         basal_friction_angle=0.0,
         reference_slope=0.0,
-        hydrostatic_reconstruction=True,
+        options={"hydrostatic_reconstruction": True},
     )
     initial = depth.copy()
     flow.run_one_step(5.0)

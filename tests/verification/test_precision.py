@@ -23,7 +23,11 @@ def ritter(dtype, dx=0.05):
     grid = channel(-15.0, 15.0, dx)
     set_core(grid, lambda x, y: np.where(x < 0.0, 1.0, 0.0))
     flow = ShallowGranularFlow(
-        grid, rheology="hydraulic", basal_friction_angle=0.0, reference_slope=0.0, dtype=dtype
+        grid,
+        rheology="hydraulic",
+        basal_friction_angle=0.0,
+        reference_slope=0.0,
+        options={"dtype": dtype},
     )
     flow.run_one_step(1.0)
     return centre_line(grid)
@@ -38,7 +42,7 @@ def savage_hutter_cap(dtype, dx=0.1):
         basal_friction_angle=25.0,
         internal_friction_angle=35.0,
         reference_slope=35.0,
-        dtype=dtype,
+        options={"dtype": dtype},
     )
     flow.run_one_step(5.0)
     x, h = centre_line(grid)
@@ -74,7 +78,7 @@ def test_float32_mass_on_a_dem():
     for dtype in ("float32", "float64"):
         grid = bumpy_box()
         flow = ShallowGranularFlow(
-            grid, rheology="savage_hutter", basal_friction_angle=10.0, dtype=dtype
+            grid, rheology="savage_hutter", basal_friction_angle=10.0, options={"dtype": dtype}
         )
         volume = flow.total_volume
         flow.run_one_step(2.5)

@@ -121,7 +121,7 @@ def test_layer_of_twice_the_residual_thickness_slides(reference):
     cosine = 1.0 if reference else math.cos(math.radians(30.0))
     depth[layer] = 2.0 * film * cosine  # twice the film, measured vertically
     flow = ShallowGranularFlow(
-        grid, rheology="hydraulic", basal_friction_angle=25.0, film_thickness=film,
+        grid, rheology="hydraulic", basal_friction_angle=25.0, options={"film_thickness": film},
         reference_slope=30.0 if reference else None,
     )  # fmt: skip
     x0 = centre_of_mass(grid)[0]
@@ -151,7 +151,7 @@ def test_residual_layer_is_taken_along_by_a_flow():
     residual = core & (x > 10.0) & (x < 12.0)
     depth[residual] = 5e-4
     flow = ShallowGranularFlow(
-        grid, rheology="hydraulic", basal_friction_angle=20.0, film_thickness=1e-3
+        grid, rheology="hydraulic", basal_friction_angle=20.0, options={"film_thickness": 1e-3}
     )
     released = flow.total_volume
     flow.run_one_step(0.5)

@@ -45,7 +45,7 @@ def cap_run(rheology, dx, times, slope=35.0, delta=25.0, h0=1.0, l0=20.0, pressu
     set_core(grid, lambda x, y: h0 * (1.0 - (x / l0) ** 2))
     flow = ShallowGranularFlow(
         grid, rheology=rheology, basal_friction_angle=delta, reference_slope=slope,
-        pressure_form=pressure_form,
+        options={"pressure_form": pressure_form},
     )  # fmt: skip
     for _ in run_to(flow, times):
         x, h = centre_line(grid)

@@ -1,0 +1,126 @@
+"""Checkpoints of a :class:`~landlab_granularflow.ShallowGranularFlow`: a run's exact state on disk.
+
+:func:`write_checkpoint` puts a component's
+:meth:`~landlab_granularflow.ShallowGranularFlow.snapshot` (the solver's
+state, not the rounded fields, with the hazard maps, the clock and the
+counters) into a NetCDF file; :func:`read_checkpoint` checks that a file is
+a checkpoint of the component's grid and DEM and brings the component back
+to it, after which the run goes on exactly as if it had never stopped.
+"""
+
+import os
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..component import PEAK_FIELDS
+from ..field_sync import count_differences
+
+#: The ``checkpoint_of`` attribute that marks a checkpoint file.
+CHECKPOINT_OF = "ShallowGranularFlow"
+#: The solver arrays of a snapshot, one variable each.
+STATE = ("thickness", "qx", "qy", "u", "v", "kx", "ky")
+#: The clock of a snapshot, one attribute each.
+CLOCK = ("elapsed_time", "volume_outflow", "last_substep", "substeps", "film_thickness",
+         "came_to_rest")  # fmt: skip
+#: Clock entries that may be None, stored as -1 (an attribute cannot be None).
+OPTIONAL_CLOCK = ("film_thickness", "came_to_rest")
+
+
+def write_checkpoint(flow, path):
+    """Write everything a restart of ``flow`` needs to a NetCDF file.
+
+    The file is written under a temporary name and renamed, so an
+    interrupted write never leaves a broken checkpoint behind.
+
+    Parameters
+    ----------
+    flow : ShallowGranularFlow
+        The component.
+    path : str or os.PathLike
+        The checkpoint file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from landlab import RasterModelGrid
+    >>> from landlab_granularflow import ShallowGranularFlow
+    >>> grid = RasterModelGrid((5, 8), xy_spacing=1.0)
+    >>> _ = grid.add_field("topographic__elevation", -0.6 * grid.x_of_node, at="node")
+    >>> h = grid.add_zeros("granular_flow__depth", at="node")
+    >>> h[grid.core_nodes[:4]] = 0.5
+    >>> flow = ShallowGranularFlow(grid)
+    >>> flow.run_one_step(0.5)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = pathlib.Path(folder) / "checkpoint.nc"
+    ...     write_checkpoint(flow, path)
+    ...     again = ShallowGranularFlow(grid)
+    ...     read_checkpoint(again, path)
+    >>> again.elapsed_time, again.substeps == flow.substeps
+    (0.5, True)
+    """
+    snapshot = flow.snapshot()
+    grid = flow.grid
+    clock = dict(snapshot["clock"])
+    for name in OPTIONAL_CLOCK:
+        if clock[name] is None:
+            clock[name] = -1.0
+    arrays = {**snapshot["state"], **snapshot["maps"]}
+    dataset = xr.Dataset(
+        {
+            **{name: ("node", values) for name, values in arrays.items()},
+            "topographic__elevation": ("node", grid.at_node["topographic__elevation"].copy()),
+        },
+        attrs={"checkpoint_of": CHECKPOINT_OF, "shape": list(grid.shape), **clock},
+    )
+    path = Path(path)
+    partial = path.with_name(path.name + ".partial")
+    dataset.to_netcdf(partial)
+    os.replace(partial, path)
+
+
+def read_checkpoint(flow, path):
+    """Bring ``flow`` back to a checkpoint of :func:`write_checkpoint`.
+
+    The component must have been made with the same parameters on a grid
+    of the same shape and DEM; its fields are overwritten with the
+    checkpoint's state and maps.
+
+    Parameters
+    ----------
+    flow : ShallowGranularFlow
+        The component.
+    path : str or os.PathLike
+        The checkpoint file.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a checkpoint of this component's grid.
+    """
+    with xr.open_dataset(path) as opened:
+        checkpoint = opened.load()
+    grid = flow.grid
+    if checkpoint.attrs.get("checkpoint_of") != CHECKPOINT_OF:
+        raise ValueError(f"{str(path)!r} is not a ShallowGranularFlow checkpoint")
+    if tuple(np.atleast_1d(checkpoint.attrs["shape"])) != grid.shape:
+        raise ValueError(
+            f"checkpoint {str(path)!r} is of a {tuple(checkpoint.attrs['shape'])} grid, "
+            f"this one is {grid.shape}"
+        )
+    if count_differences(
+        checkpoint["topographic__elevation"].values, grid.at_node["topographic__elevation"]
+    ):
+        raise ValueError(f"checkpoint {str(path)!r} was written on another DEM")
+    clock = {name: checkpoint.attrs.get(name, -1.0) for name in CLOCK}
+    for name in OPTIONAL_CLOCK:
+        if clock[name] < 0.0:
+            clock[name] = None
+    flow.restore(
+        {
+            "state": {name: checkpoint[name].values for name in STATE},
+            "maps": {name: checkpoint[name].values for name in PEAK_FIELDS},
+            "clock": clock,
+        }
+    )
