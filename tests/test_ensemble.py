@@ -12,6 +12,7 @@ from landlab_granularflow import rheology
 from landlab_granularflow import runner
 from landlab_granularflow.demo import DEMO_CONFIG
 from landlab_granularflow.io.netcdf import read_run
+from landlab_granularflow.model_table import build_component_keywords
 
 DURATION = 4.0  # s simulated: a member of the demo terrain takes a fraction of a second
 nan = np.nan
@@ -243,7 +244,7 @@ def test_every_quantity_a_law_declares_can_vary(demo):
     # stays in [model], where it is refused by name.
     assert model == {"rheology": {"name": "hungr", "loading_strain": 0.1}, "zeta1": 21.0}
     with pytest.raises(ValueError, match="zeta1: not a parameter of rheology Hungr"):
-        runner.build_component_keywords(model)
+        build_component_keywords(model)
 
 
 # -- running ---------------------------------------------------------------------

@@ -9,6 +9,7 @@ import numpy as np
 from .. import rheology as _rheology
 from .. import runner
 from ..component import own_keywords
+from ..model_table import build_component_keywords
 from .distributions import Choice
 from .distributions import distribution_from_table
 from .distributions import uniform
@@ -235,7 +236,7 @@ class Ensemble:
                     f"{name}: unknown law {value!r}; choose one of {sorted(law.registry)}"
                 )
         elif isinstance(value, dict):
-            runner.build_component_keywords({name: value}, where=f"{name} {label(value)}")
+            build_component_keywords({name: value}, where=f"{name} {label(value)}")
         else:
             raise ValueError(f"{name} must be a law's name or a table with a name (got {value!r})")
 
