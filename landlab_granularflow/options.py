@@ -134,6 +134,25 @@ class NumericalOptions:
         return {field.name: field.default for field in dataclasses.fields(cls)}
 
 
+def refuse_as_keywords(keywords):
+    """Raise a ValueError naming the options among ``keywords``: they belong in ``options``.
+
+    Examples
+    --------
+    >>> refuse_as_keywords(["basal_friction_angle"])
+    >>> refuse_as_keywords(["dtype", "cfl"])
+    Traceback (most recent call last):
+    ...
+    ValueError: cfl, dtype: a numerical option, not a keyword; pass it in options ...
+    """
+    moved = sorted(set(keywords) & set(NumericalOptions.names()))
+    if moved:
+        raise ValueError(
+            f"{', '.join(moved)}: a numerical option, not a keyword; pass it in options "
+            f"(options={{{moved[0]!r}: ...}} or NumericalOptions({moved[0]}=...))"
+        )
+
+
 def numerical_options(options):
     """The :class:`NumericalOptions` that the component's ``options`` argument stands for.
 

@@ -189,6 +189,23 @@ def qualified_name(prefix, name):
     return name if name.startswith(f"{prefix}_") else f"{prefix}_{name}"
 
 
+def law_entries(earth_pressure, basal, read):
+    """``read(law)`` of a closure and a basal law in one dict, each name prefixed with its law's.
+
+    The prefixes are ``rheology_`` and ``basal_`` (:func:`qualified_name`).
+
+    Examples
+    --------
+    >>> from landlab_granularflow.rheology import Coulomb, Hydraulic
+    >>> law_entries(Hydraulic(), Coulomb(), lambda law: law.parameter_units())
+    {'basal_friction_angle': 'degree'}
+    """
+    entries = {}
+    for law, prefix in ((earth_pressure, "rheology"), (basal, "basal")):
+        entries.update({qualified_name(prefix, k): v for k, v in read(law).items()})
+    return entries
+
+
 def scalar_or_map(values):
     """A float for an array of one value, the array (a copy) for more; others unchanged.
 
