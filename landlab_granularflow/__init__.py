@@ -8,6 +8,7 @@ from .io import dataset_to_grid
 from .io import georeference_of
 from .io import read_dem
 from .io import read_run
+from .options import NumericalOptions
 from .release import release_from_landslide_probability
 from .release import release_from_mask
 from .release import release_from_polygon
@@ -34,6 +35,7 @@ __all__ = [
     "MuI",
     "MuIFriction",
     "NumericalInstabilityError",
+    "NumericalOptions",
     "PouliquenForterre",
     "Recorder",
     "SavageHutter",

@@ -612,19 +612,19 @@ def _law_keywords(grid, law_parameters):
     """
     declared = _rheology.declarations()
     return {
-        name: _field_values(grid, name, value) if name in declared else value
+        name: _field_values(grid, declared[name], value) if name in declared else value
         for name, value in law_parameters.items()
         if value is not None or name not in declared
     }
 
 
-def _field_values(grid, name, value):
-    """The law parameter ``name``, a copy of the node field that ``value`` names if a string."""
-    if not (isinstance(value, str) and _rheology.declarations()[name].is_quantity):
+def _field_values(grid, parameter, value):
+    """``value`` of a declared ``parameter``; a copy of the node field it names if a string."""
+    if not (isinstance(value, str) and parameter.is_quantity):
         return value
     if not grid.has_field(value, at="node"):
         raise ValueError(
-            f"{name}: the grid has no field {value!r} at nodes (a string names a node field, "
-            f"one value per node; the node fields are {sorted(grid.at_node)})"
+            f"{parameter.name}: the grid has no field {value!r} at nodes (a string names a "
+            f"node field, one value per node; the node fields are {sorted(grid.at_node)})"
         )
     return grid.at_node[value].copy()

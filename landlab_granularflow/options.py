@@ -12,7 +12,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .rheology.parameters import did_you_mean
+from .rheology.parameters import refuse_unknown
 from .validate import positive
 
 #: Storage precisions of the solver's state.
@@ -192,11 +192,5 @@ def numerical_options(options):
             f"options must be a NumericalOptions, a dict of its fields or None "
             f"(got {type(options).__name__})"
         )
-    names = NumericalOptions.names()
-    unknown = sorted(set(options) - set(names))
-    if unknown:
-        raise ValueError(
-            f"{', '.join(map(str, unknown))}: not a numerical option"
-            f"{did_you_mean(list(map(str, unknown)), names)}; the options are {list(names)}"
-        )
+    refuse_unknown(options, NumericalOptions.names(), "a numerical option", "the options are")
     return NumericalOptions(**options)

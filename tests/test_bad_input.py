@@ -164,6 +164,12 @@ MODEL = "basal_friction_angle = 20.0"
          "[model] density must be a number (got 'dense')"),
         ([(MODEL, f'{MODEL}\ncentripetal_friction = "no"')],
          "[model] centripetal_friction must be true or false (got 'no')"),
+        # numerical options are [model] entries too, checked as the options' defaults
+        ([(MODEL, f'{MODEL}\ncfl = "fast"')], "[model] cfl must be a number (got 'fast')"),
+        ([(MODEL, f"{MODEL}\nactive_region = 1")],
+         "[model] active_region must be true or false (got 1)"),
+        ([(MODEL, f"{MODEL}\ncfl = 0.7")], "cfl must be in (0, 0.5] for positivity (got 0.7)"),
+        ([(MODEL, f"{MODEL}\nclf = 0.3")], "[model] clf: unknown keyword (did you mean cfl?)"),
         ([('rheology = "savage_hutter"', "rheology = 3")],
          "[model] rheology must be a name or a table with a name (got 3)"),
         ([('rheology = "savage_hutter"', 'rheology = "bingham"')],
@@ -283,6 +289,14 @@ def test_a_dem_format_and_a_mask_raster_are_read(config):
     depth = built.at_node["granular_flow__depth"]
     np.testing.assert_array_equal(depth > 0.0, grid.at_node["thickness"] > 0.0)
     assert released == pytest.approx(flow.total_volume, rel=1e-12)
+
+
+def test_numerical_options_in_the_model_table_reach_the_component(config):
+    edited(config, (MODEL, f'{MODEL}\ncfl = 0.3\ndtype = "float32"'))
+    _, flow, _ = runner.build_run(runner.load_config(config))
+    assert (flow.options.cfl, flow.options.dtype, flow.options.arrival_depth) == (
+        0.3, "float32", 0.01,
+    )  # fmt: skip
 
 
 # -- the component and the recorder -------------------------------------------

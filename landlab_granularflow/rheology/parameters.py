@@ -132,13 +132,10 @@ class DeclaredParameters:
             )
 
     def __init__(self, **values):
-        names = self.parameter_names()
-        unknown = sorted(set(values) - set(names))
-        if unknown:
-            raise ValueError(
-                f"{', '.join(unknown)}: not a parameter of {type(self).__name__}"
-                f"{did_you_mean(unknown, names)}; its parameters are {list(names)}"
-            )
+        refuse_unknown(
+            values, self.parameter_names(), f"a parameter of {type(self).__name__}",
+            "its parameters are",
+        )  # fmt: skip
         self._values = {
             p.name: p.check(values.get(p.name, p.default)) for p in self.declared_parameters
         }
@@ -176,6 +173,24 @@ def did_you_mean(names, candidates):
         {match for name in names for match in difflib.get_close_matches(name, candidates, n=1)}
     )
     return f" (did you mean {' or '.join(close)}?)" if close else ""
+
+
+def refuse_unknown(given, names, what, listing):
+    """Raise a ValueError naming the entries of ``given`` that are not in ``names``.
+
+    Examples
+    --------
+    >>> refuse_unknown({"stifness": 1}, ["stiffness"], "a parameter", "the parameters are")
+    Traceback (most recent call last):
+    ...
+    ValueError: stifness: not a parameter (did you mean stiffness?); the parameters are [...
+    """
+    unknown = sorted(map(str, set(given) - set(names)))
+    if unknown:
+        raise ValueError(
+            f"{', '.join(unknown)}: not {what}{did_you_mean(unknown, names)}; "
+            f"{listing} {list(names)}"
+        )
 
 
 def qualified_name(prefix, name):
