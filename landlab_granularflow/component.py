@@ -77,6 +77,8 @@ from landlab import NodeStatus
 from landlab import RasterModelGrid
 
 from . import rheology as _rheology
+from .fields import FIELDS
+from .fields import PEAK_FIELDS
 from .options import OPTION_UNITS
 from .options import numerical_options
 from .options import refuse_as_keywords
@@ -86,91 +88,9 @@ from .solver_link import SolverLink
 from .validate import angle_in_degrees
 from .validate import positive
 
-#: The hazard maps, in the order of HazardPeaks.
-PEAK_FIELDS = tuple(
-    f"granular_flow__{name}"
-    for name in ("max_depth", "max_speed", "max_pressure", "max_momentum_flux", "arrival_time")
-)
-
 #: Units of the component's own parameters that are quantities (the laws
 #: and the options declare theirs).
 OWN_PARAMETER_UNITS = {"reference_slope": "degree", "density": "kg m-3", "gravity": "m s-2"}
-
-#: The component's fields, Landlab's ``_info``.
-FIELDS = {
-    "topographic__elevation": {
-        "dtype": float,
-        "intent": "in",
-        "optional": False,
-        "units": "m",
-        "mapping": "node",
-        "doc": "Land surface topographic elevation",
-    },
-    "granular_flow__depth": {
-        "dtype": float,
-        "intent": "inout",
-        "optional": False,
-        "units": "m",
-        "mapping": "node",
-        "doc": "Bed-normal thickness of the granular flow or deposit",
-    },
-    "granular_flow__x_velocity": {
-        "dtype": float,
-        "intent": "out",
-        "optional": False,
-        "units": "m/s",
-        "mapping": "node",
-        "doc": "Depth-averaged granular flow velocity, x component",
-    },
-    "granular_flow__y_velocity": {
-        "dtype": float,
-        "intent": "out",
-        "optional": False,
-        "units": "m/s",
-        "mapping": "node",
-        "doc": "Depth-averaged granular flow velocity, y component",
-    },
-    "granular_flow__max_depth": {
-        "dtype": float,
-        "intent": "out",
-        "optional": False,
-        "units": "m",
-        "mapping": "node",
-        "doc": "Peak bed-normal granular flow depth since the start of the run",
-    },
-    "granular_flow__max_speed": {
-        "dtype": float,
-        "intent": "out",
-        "optional": False,
-        "units": "m/s",
-        "mapping": "node",
-        "doc": "Peak granular flow speed since the start of the run",
-    },
-    "granular_flow__max_pressure": {
-        "dtype": float,
-        "intent": "out",
-        "optional": False,
-        "units": "Pa",
-        "mapping": "node",
-        "doc": "Peak dynamic pressure of the granular flow, density times speed squared",
-    },
-    "granular_flow__max_momentum_flux": {
-        "dtype": float,
-        "intent": "out",
-        "optional": False,
-        "units": "m3/s2",
-        "mapping": "node",
-        "doc": "Peak granular flow momentum flux, depth times speed squared",
-    },
-    "granular_flow__arrival_time": {
-        "dtype": float,
-        "intent": "out",
-        "optional": False,
-        "units": "s",
-        "mapping": "node",
-        "doc": "Time at which the granular flow depth first exceeded the arrival depth",
-    },
-}
 
 
 class ShallowGranularFlow(Component):

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..component import PEAK_FIELDS
 from ..field_sync import count_differences
+from ..fields import PEAK_FIELDS
 
 #: The ``checkpoint_of`` attribute that marks a checkpoint file.
 CHECKPOINT_OF = "ShallowGranularFlow"
