@@ -132,13 +132,10 @@ class DeclaredParameters:
             )
 
     def __init__(self, **values):
-        names = self.parameter_names()
-        unknown = sorted(set(values) - set(names))
-        if unknown:
-            raise ValueError(
-                f"{', '.join(unknown)}: not a parameter of {type(self).__name__}"
-                f"{did_you_mean(unknown, names)}; its parameters are {list(names)}"
-            )
+        refuse_unknown(
+            values, self.parameter_names(), f"a parameter of {type(self).__name__}",
+            "its parameters are",
+        )  # fmt: skip
         self._values = {
             p.name: p.check(values.get(p.name, p.default)) for p in self.declared_parameters
         }
@@ -178,6 +175,24 @@ def did_you_mean(names, candidates):
     return f" (did you mean {' or '.join(close)}?)" if close else ""
 
 
+def refuse_unknown(given, names, what, listing):
+    """Raise a ValueError naming the entries of ``given`` that are not in ``names``.
+
+    Examples
+    --------
+    >>> refuse_unknown({"stifness": 1}, ["stiffness"], "a parameter", "the parameters are")
+    Traceback (most recent call last):
+    ...
+    ValueError: stifness: not a parameter (did you mean stiffness?); the parameters are [...
+    """
+    unknown = sorted(map(str, set(given) - set(names)))
+    if unknown:
+        raise ValueError(
+            f"{', '.join(unknown)}: not {what}{did_you_mean(unknown, names)}; "
+            f"{listing} {list(names)}"
+        )
+
+
 def qualified_name(prefix, name):
     """``prefix_name``, or ``name`` if it begins with ``prefix_`` (no repeated word).
 
@@ -187,6 +202,23 @@ def qualified_name(prefix, name):
     ('basal_voellmy_xi', 'basal_friction_angle')
     """
     return name if name.startswith(f"{prefix}_") else f"{prefix}_{name}"
+
+
+def law_entries(earth_pressure, basal, read):
+    """``read(law)`` of a closure and a basal law in one dict, each name prefixed with its law's.
+
+    The prefixes are ``rheology_`` and ``basal_`` (:func:`qualified_name`).
+
+    Examples
+    --------
+    >>> from landlab_granularflow.rheology import Coulomb, Hydraulic
+    >>> law_entries(Hydraulic(), Coulomb(), lambda law: law.parameter_units())
+    {'basal_friction_angle': 'degree'}
+    """
+    entries = {}
+    for law, prefix in ((earth_pressure, "rheology"), (basal, "basal")):
+        entries.update({qualified_name(prefix, k): v for k, v in read(law).items()})
+    return entries
 
 
 def scalar_or_map(values):
