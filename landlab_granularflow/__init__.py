@@ -16,12 +16,15 @@ from .release import release_from_raster
 from .rheology import BasalFriction
 from .rheology import Coulomb
 from .rheology import EarthPressure
+from .rheology import Entrainment
 from .rheology import Hungr
 from .rheology import Hydraulic
+from .rheology import McDougallHungr
 from .rheology import MuI
 from .rheology import MuIFriction
 from .rheology import PouliquenForterre
 from .rheology import SavageHutter
+from .rheology import ShearStressEntrainment
 from .rheology import Voellmy
 from .solver import NumericalInstabilityError
 from .version import __version__  # noqa: F401  (the package's version)
@@ -30,8 +33,10 @@ __all__ = [
     "BasalFriction",
     "Coulomb",
     "EarthPressure",
+    "Entrainment",
     "Hungr",
     "Hydraulic",
+    "McDougallHungr",
     "MuI",
     "MuIFriction",
     "NumericalInstabilityError",
@@ -40,6 +45,7 @@ __all__ = [
     "Recorder",
     "SavageHutter",
     "ShallowGranularFlow",
+    "ShearStressEntrainment",
     "Voellmy",
     "dataset_to_grid",
     "georeference_of",

@@ -16,6 +16,9 @@ from .earth_pressure import EarthPressure
 from .earth_pressure import Hydraulic
 from .earth_pressure import SavageHutter
 from .earth_pressure import savage_hutter_coefficients
+from .entrainment import Entrainment
+from .entrainment import McDougallHungr
+from .entrainment import ShearStressEntrainment
 from .hungr import Hungr
 from .mu_i import MuI
 from .mu_i import mu_i_coefficient_range
@@ -29,13 +32,16 @@ __all__ = [
     "BasalFriction",
     "Coulomb",
     "EarthPressure",
+    "Entrainment",
     "Hungr",
     "Hydraulic",
+    "McDougallHungr",
     "MuI",
     "MuIFriction",
     "Parameter",
     "PouliquenForterre",
     "SavageHutter",
+    "ShearStressEntrainment",
     "Voellmy",
     "build",
     "build_laws",
