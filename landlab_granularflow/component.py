@@ -73,15 +73,17 @@ import math
 
 import numpy as np
 from landlab import Component
-from landlab import NodeStatus
 from landlab import RasterModelGrid
 
 from . import rheology as _rheology
+from .bed_erosion import BedErosion
+from .bed_erosion import MaterialBudget
 from .fields import FIELDS
 from .fields import PEAK_FIELDS
 from .options import OPTION_UNITS
 from .options import numerical_options
 from .options import refuse_as_keywords
+from .rheology.entrainment import build_entrainment
 from .rheology.parameters import law_entries
 from .solver import HazardPeaks
 from .solver_link import SolverLink
@@ -93,7 +95,7 @@ from .validate import positive
 OWN_PARAMETER_UNITS = {"reference_slope": "degree", "density": "kg m-3", "gravity": "m s-2"}
 
 
-class ShallowGranularFlow(Component):
+class ShallowGranularFlow(MaterialBudget, Component):
     r"""Simulate depth-averaged granular avalanches, landslides and debris flows.
 
     The model, its two modes (on the DEM itself and on a reference plane),
@@ -147,6 +149,7 @@ class ShallowGranularFlow(Component):
         density=2000.0,
         gravity=9.81,
         centripetal_friction=True,
+        entrainment=None,
         options=None,
         **law_parameters,
     ):
@@ -176,6 +179,15 @@ class ShallowGranularFlow(Component):
         centripetal_friction : bool, optional
             Add the centripetal acceleration on curved beds to the normal
             stress that feeds friction (DEM mode).
+        entrainment : str, Entrainment or None, optional
+            Bed entrainment: None (default) erodes nothing; ``"hungr"``
+            (McDougall & Hungr 2005, ``growth_rate``) or ``"shear_stress"``
+            (``critical_shear_stress``, ``erosion_energy``), both with
+            ``bed_density`` (kg/m^3, default ``density``), or an instance of
+            :mod:`~landlab_granularflow.rheology.entrainment`. Erodes the
+            ``soil__depth`` layer (m, vertical; required then) and lowers
+            ``topographic__elevation`` as the flow runs (see
+            :mod:`landlab_granularflow.bed_erosion`).
         options : NumericalOptions or dict, optional
             The numerical options (the Courant number, the film thickness,
             the arrival depth, the storage precision, ...): a
@@ -224,6 +236,7 @@ class ShallowGranularFlow(Component):
             )
         self._reference_slope = reference_slope
 
+        entrainment, law_parameters = build_entrainment(entrainment, law_parameters)
         self._earth_pressure, self._basal = _rheology.build_laws(
             rheology,
             basal_friction,
@@ -231,6 +244,9 @@ class ShallowGranularFlow(Component):
             shared={"gravity": self._gravity},
             known=own_keywords(),
         )
+        if entrainment is not None:
+            entrainment = BedErosion(grid, entrainment, density=self._density)
+        self._erosion = entrainment
 
         had_arrival = grid.has_field("granular_flow__arrival_time", at="node")
         self.initialize_output_fields()
@@ -249,6 +265,7 @@ class ShallowGranularFlow(Component):
             reference_slope=self._reference_slope,
             centripetal_friction=self._centripetal,
             options=self._options,
+            erosion=self._erosion,
         )
         self._peaks = HazardPeaks(
             *(grid.at_node[name] for name in PEAK_FIELDS),
@@ -302,22 +319,6 @@ class ShallowGranularFlow(Component):
         return self._link.solver.came_to_rest if self.at_rest else None
 
     @property
-    def total_volume(self):
-        """Volume of material on the grid, m^3 (``sum h / cos(theta) dA``)."""
-        core = self._grid.status_at_node == NodeStatus.CORE
-        cell_area = float(self._grid.dx * self._grid.dy)
-        return float(np.sum(self._link.vertical_thickness()[core]) * cell_area)
-
-    @property
-    def vertical_thickness(self):
-        """Thickness of material measured vertically, m (a new array).
-
-        ``h / cos(theta)`` from ``granular_flow__depth``: what a deposit
-        adds to ``topographic__elevation``.
-        """
-        return self._link.vertical_thickness()
-
-    @property
     def earth_pressure_coefficients(self):
         """``(K_x, K_y)`` at nodes as the last stage used them (read-only arrays).
 
@@ -325,11 +326,6 @@ class ShallowGranularFlow(Component):
         """
         solver = self._link.solver
         return None if solver is None else solver.earth_pressure_coefficients
-
-    @property
-    def volume_outflow(self):
-        """Volume that has left through open boundaries, m^3."""
-        return self._outflow
 
     @property
     def last_substep(self):
@@ -391,6 +387,7 @@ class ShallowGranularFlow(Component):
             "dtype": self._options.dtype,
             "film_thickness": self._link.film_thickness,
             "arrival_depth": self._options.arrival_depth,
+            **self._entrainment_metadata(),
         }
 
     @property
@@ -411,6 +408,7 @@ class ShallowGranularFlow(Component):
             **law_entries(self._earth_pressure, self._basal, lambda law: law.parameter_units()),
             **OWN_PARAMETER_UNITS,
             **OPTION_UNITS,
+            **self._entrainment_metadata(units=True),
         }
         # In the order of the parameters, as a file's attribute_units lists them.
         return {name: units[name] for name in self.parameters if name in units}

@@ -2,7 +2,9 @@
 
 :data:`FIELDS` is the component's ``_info`` (Landlab's description of the
 fields a component reads and writes); :data:`PEAK_FIELDS` names the hazard
-maps among them.
+maps among them. ``soil__depth`` (the erodible layer) and
+``granular_flow__eroded_depth`` are used only with entrainment (see
+:mod:`landlab_granularflow.bed_erosion`).
 """
 
 #: The hazard maps, in the order of HazardPeaks.
@@ -84,5 +86,21 @@ FIELDS = {
         "units": "s",
         "mapping": "node",
         "doc": "Time at which the granular flow depth first exceeded the arrival depth",
+    },
+    "soil__depth": {
+        "dtype": float,
+        "intent": "inout",
+        "optional": True,
+        "units": "m",
+        "mapping": "node",
+        "doc": "Depth of soil or weathered bedrock",
+    },
+    "granular_flow__eroded_depth": {
+        "dtype": float,
+        "intent": "out",
+        "optional": True,
+        "units": "m",
+        "mapping": "node",
+        "doc": "Vertical thickness of bed eroded by the granular flow since the start of the run",
     },
 }

@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 
 from . import terrain as _terrain
+from .bed_erosion import check_soil_depth
 from .field_sync import count_differences
 from .field_sync import count_state_differences
 from .field_sync import write_state
@@ -23,6 +24,7 @@ from .solver import WALL
 from .solver import FiniteVolumeSolver
 from .solver import NumericalInstabilityError
 from .solver.region import every_node
+from .solver.split import OperatorSplitSolver
 
 #: Default film thickness as a fraction of the thickest release (m per m).
 FILM_FRACTION = 5e-4
@@ -52,6 +54,11 @@ class SolverLink:
         Curvature adds to the normal stress that feeds friction.
     options : NumericalOptions
         The numerical options.
+    erosion : BedErosion, optional
+        Bed entrainment: the solver calls it after every step (an
+        :class:`~landlab_granularflow.solver.split.OperatorSplitSolver`), and
+        the geometry follows the eroded bed after every :meth:`advance`.
+        None (default): a plain solver, and the bed stays as it is.
 
     Attributes
     ----------
@@ -64,7 +71,7 @@ class SolverLink:
 
     def __init__(
         self, grid, earth_pressure, basal, *, gravity, reference_slope, centripetal_friction,
-        options,
+        options, erosion=None,
     ):  # fmt: skip
         self._grid = grid
         self._earth_pressure = earth_pressure
@@ -73,6 +80,7 @@ class SolverLink:
         self._reference_slope = reference_slope
         self._centripetal = centripetal_friction
         self._options = options
+        self._erosion = erosion
         self._well_balanced = options.hydrostatic_reconstruction
         self.film_thickness = options.film_thickness
         self.solver = None
@@ -92,8 +100,10 @@ class SolverLink:
             If the run breaks down; the message says where, and the fields
             keep the state at ``time``.
         """
+        if self._erosion is not None:
+            check_soil_depth(self._grid)
         try:
-            return self.solver.advance(dt, start_time=time, peaks=peaks)
+            steps, outflow, last = self.solver.advance(dt, start_time=time, peaks=peaks)
         except NumericalInstabilityError as error:
             # The fields still hold the state at the start of the call; the
             # next call starts from them, not from the broken solver state.
@@ -104,6 +114,27 @@ class SolverLink:
                 error.time,
                 error.node,
             ) from None
+        if self._erosion is not None and self._erosion.changed:
+            self._follow_bed(last)
+        return steps, outflow, last
+
+    def _follow_bed(self, last_step):
+        """Rebuild the geometry from the eroded DEM, keeping the solver's state exactly.
+
+        The vertical thickness is what mass conservation keeps: read back
+        through the bed-normal depth field with the new cosines, it would
+        change wherever the slope did.
+        """
+        solver = self.solver
+        state, came_to_rest = solver.checkpoint(), solver.came_to_rest
+        kind = _terrain.node_kinds(self._grid)
+        solver.set_geometry(kind, self._build_terrain(kind))
+        solver.restore(state, last_step, came_to_rest=came_to_rest)
+        z = self._grid.at_node["topographic__elevation"]
+        self._geometry_key = (self._grid.bc_set_code, z.copy())
+        self._relief = self._drop_height(kind)
+        self._store_everything = True
+        self._erosion.changed = False
 
     def restore(self, state, last_step, came_to_rest, film_thickness):
         """Bring the solver back to a checkpoint of its state and write it into the fields.
@@ -153,7 +184,9 @@ class SolverLink:
             )  # fmt: skip
             terrain = self._build_terrain(kind)
             if self.solver is None:
-                self.solver = FiniteVolumeSolver(
+                # With entrainment, a solver that calls it after every step.
+                split = {} if self._erosion is None else {"after_step": self._erosion}
+                self.solver = (OperatorSplitSolver if split else FiniteVolumeSolver)(
                     kind,
                     (grid.dx, grid.dy),
                     terrain,
@@ -166,6 +199,7 @@ class SolverLink:
                     centripetal_friction=self._centripetal,
                     active_region=self._options.active_region,
                     dtype=np.dtype(self._options.dtype),
+                    **split,
                 )
             else:
                 self.solver.set_geometry(kind, terrain)
