@@ -37,6 +37,7 @@ import numpy as np
 
 from ._selectable import Selectable
 from .parameters import DeclaredParameters
+from .parameters import check_map_sizes
 
 
 class BasalFriction(Selectable, DeclaredParameters):
@@ -105,11 +106,7 @@ class BasalFriction(Selectable, DeclaredParameters):
 
     def _check_maps(self, n_nodes):
         """Raise ValueError if a parameter map does not have one value per node."""
-        for key, value in self._values.items():
-            if isinstance(value, np.ndarray) and value.size not in (1, n_nodes):
-                raise ValueError(
-                    f"basal friction map {key} has {value.size} values for {n_nodes} nodes"
-                )
+        check_map_sizes(self._values, n_nodes, "basal friction map")
 
 
 def tangent(angle):

@@ -26,6 +26,7 @@ from ..validate import positive
 from ._selectable import Selectable
 from .parameters import DeclaredParameters
 from .parameters import Parameter
+from .parameters import check_map_sizes
 from .parameters import optional
 from .parameters import positive_values
 from .parameters import refuse_unknown
@@ -102,11 +103,7 @@ class Entrainment(Selectable, DeclaredParameters):
 
     def check_maps(self, n_nodes):
         """Raise ValueError if a parameter map does not have one value per node."""
-        for key, value in self._values.items():
-            if isinstance(value, np.ndarray) and value.size not in (1, n_nodes):
-                raise ValueError(
-                    f"entrainment map {key} has {value.size} values for {n_nodes} nodes"
-                )
+        check_map_sizes(self._values, n_nodes, "entrainment map")
 
     def _at(self, name, nodes):
         """Parameter ``name`` at ``nodes``: its one value, or the map's values there."""

@@ -234,6 +234,24 @@ def scalar_or_map(values):
     return float(values.ravel()[0]) if values.size == 1 else values.copy()
 
 
+def check_map_sizes(values, n_nodes, what):
+    """Raise ValueError if a parameter map in ``values`` does not have one value per node.
+
+    ``values`` are a law's checked parameters by name; ``what`` names the
+    kind of map in the message.
+
+    Examples
+    --------
+    >>> check_map_sizes({"xi": np.ones(3)}, 4, "basal friction map")
+    Traceback (most recent call last):
+    ...
+    ValueError: basal friction map xi has 3 values for 4 nodes
+    """
+    for key, value in values.items():
+        if isinstance(value, np.ndarray) and value.size not in (1, n_nodes):
+            raise ValueError(f"{what} {key} has {value.size} values for {n_nodes} nodes")
+
+
 # -- validators ---------------------------------------------------------------
 
 
