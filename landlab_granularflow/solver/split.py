@@ -79,4 +79,7 @@ class OperatorSplitSolver(FiniteVolumeSolver):
         dt, outflow = super()._step(remaining, time)
         self.after_step(self, dt)
         self._update_velocity(self.thickness, self.qx, self.qy)
+        if self.has_looped_nodes:
+            # The looped nodes' bed stands for that of their partner cells.
+            kernels.fill_looped(self._ghosts, self._partners, self.bed)
         return dt, outflow
