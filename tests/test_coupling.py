@@ -1,16 +1,23 @@
-"""ShallowGranularFlow in a Landlab model: a landslide dams a valley.
+"""ShallowGranularFlow in a Landlab model: a landslide dams a valley; an entraining one.
 
 The runout shares the grid with Landlab's flow routing. After the slide the
 deposit is added to the topography, and ``FlowAccumulator`` with its
 depression handler finds the lake that the landslide dam impounds upstream.
+A slide that ``LandslideProbability`` releases entrains soil as it runs,
+``deposit()`` lays it down, and flow routing and ``LinearDiffuser`` run on
+the changed surface.
 """
 
 import numpy as np
 import pytest
 from landlab import RasterModelGrid
 from landlab.components import FlowAccumulator
+from landlab.components import LandslideProbability
+from landlab.components import LinearDiffuser
 
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.release import release_from_landslide_probability
+from tests.test_release import landslide_grid
 
 SPACING = 5.0
 VALLEY_AXIS = 0.5 * 49 * SPACING
@@ -70,3 +77,52 @@ def test_landslide_dam_impounds_a_lake():
     assert np.all(np.abs(y[impounded] - VALLEY_AXIS) <= 2 * SPACING)
     assert 0.5 < grid.at_node["depression__depth"].max() <= deposit.max()
     assert grid.at_node["drainage_area"][outlet] == pytest.approx(catchment, rel=1e-12)
+
+
+def test_an_entraining_landslide_changes_the_landscape_that_other_components_see():
+    # LandslideProbability picks the failing soil, the flow entrains more as
+    # it runs out, deposit() lays it all down, and Landlab's flow routing and
+    # hillslope diffusion run on the new surface. Walls all round: the mass of
+    # bed and flow (the bed at the soil's 1800 kg/m3, the flow at 2000) stays.
+    grid = landslide_grid()
+    LandslideProbability(grid, number_of_iterations=50, seed=7).calculate_landslide_probability()
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    release_from_landslide_probability(grid, threshold=0.5)
+    failed = grid.at_node["granular_flow__depth"] > 0.0
+    soil = grid.add_field("soil__depth", np.where(failed, 0.0, grid.at_node["soil__thickness"]))
+    core = grid.status_at_node == grid.BC_NODE_IS_CORE
+    z = grid.at_node["topographic__elevation"]
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=15.0, entrainment="hungr", growth_rate=0.05,
+        bed_density=1800.0,
+    )  # fmt: skip
+
+    def mass():
+        """kg: the bed above the datum and the flow."""
+        bed = 1800.0 * float(np.sum(z[core])) * grid.dx * grid.dy
+        return bed + 2000.0 * flow.total_volume
+
+    before = mass()
+    released = flow.total_volume
+    for _ in range(20):
+        flow.run_one_step(1.0)
+    assert flow.entrained_volume > 0.1 * released
+    assert flow.total_volume == pytest.approx(released + flow.entrained_volume, rel=1e-12)
+    assert np.all(soil >= 0.0)
+    assert mass() == pytest.approx(before, rel=1e-12)
+
+    laid = flow.deposit()
+    assert laid == pytest.approx((released + flow.entrained_volume) * 2000.0 / 1800.0, rel=1e-12)
+    assert flow.total_volume == 0.0
+    assert mass() == pytest.approx(before, rel=1e-12)
+
+    routing = FlowAccumulator(grid, flow_director="D8")
+    routing.run_one_step()
+    # Every core cell drains to a pit of the walled grid: the pits' areas add up to the grid's.
+    pits = core & (grid.at_node["flow__receiver_node"] == np.arange(grid.number_of_nodes))
+    area = grid.at_node["drainage_area"]
+    assert np.sum(area[pits]) == pytest.approx(np.count_nonzero(core) * grid.dx * grid.dy)
+    surface = z.copy()
+    LinearDiffuser(grid, linear_diffusivity=0.05).run_one_step(50.0)
+    assert np.abs(z - surface).max() > 1e-3  # the diffuser moved the deposit's edges
+    assert mass() == pytest.approx(before, rel=1e-12)

@@ -1,0 +1,287 @@
+"""Bed entrainment: conservation, the McDougall-Hungr growth, momentum, the default path, input.
+
+Every case is small (at most 5 x 100 nodes) so that it runs in seconds once
+the kernels are compiled.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from landlab import NodeStatus
+from landlab import RasterModelGrid
+
+from landlab_granularflow import McDougallHungr
+from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.bed_erosion import ERODED_FIELD
+from landlab_granularflow.bed_erosion import SOIL_FIELD
+from tests.helpers import periodic_channel
+
+STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
+LAWS = {
+    "hungr": {"growth_rate": 0.02},
+    "shear_stress": {"critical_shear_stress": 500.0, "erosion_energy": 200.0},
+}
+
+
+def closed_slope(soil=2.0, shape=(14, 30)):
+    """A walled 1 m raster on a 20 degree DEM slope with a 1 m thick slab up-slope."""
+    grid = RasterModelGrid(shape, xy_spacing=1.0)
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    x, y = grid.x_of_node, grid.y_of_node
+    grid.add_field("topographic__elevation", np.tan(np.radians(20.0)) * (30.0 - x), at="node")
+    depth = grid.add_zeros("granular_flow__depth", at="node")
+    core = grid.status_at_node == NodeStatus.CORE
+    depth[core & (x > 2.0) & (x < 9.0) & (np.abs(y - 6.5) < 4.0)] = 1.0
+    grid.add_field(SOIL_FIELD, np.broadcast_to(soil, x.shape).astype(float), at="node")
+    return grid
+
+
+@pytest.mark.parametrize("bed_density", [None, 1600.0])
+@pytest.mark.parametrize("law", sorted(LAWS))
+def test_a_closed_box_conserves_mass_with_the_bed(law, bed_density):
+    # A strip of thin soil that the flow strips bare, the rest deep.
+    grid = closed_slope()
+    soil = grid.at_node[SOIL_FIELD]
+    soil[(grid.x_of_node > 10.0) & (grid.x_of_node < 14.0)] = 0.002
+    z0, soil0 = grid.at_node["topographic__elevation"].copy(), soil.copy()
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=15.0, entrainment=law, bed_density=bed_density, **LAWS[law]
+    )
+    ratio = (bed_density or 2000.0) / 2000.0
+    released = flow.total_volume
+    eroded = grid.at_node[ERODED_FIELD]
+    for _ in range(4):
+        flow.run_one_step(0.75)
+        bed_volume = float(np.sum(eroded)) * grid.dx * grid.dy
+        assert bed_volume > 0.0
+        # Flow gained = eroded bed by mass, and = the component's entrained volume.
+        assert flow.total_volume - released == pytest.approx(bed_volume * ratio, rel=1e-10)
+        assert flow.entrained_volume == pytest.approx(bed_volume * ratio, rel=1e-10)
+        assert np.all(soil >= 0.0)
+        np.testing.assert_allclose(z0 - grid.at_node["topographic__elevation"], eroded, atol=1e-13)
+        np.testing.assert_allclose(soil0 - soil, eroded, atol=1e-13)
+    # The thin strip is stripped to bare rock, and no deeper.
+    strip = (soil0 == 0.002) & (eroded > 0.0)
+    assert np.any(soil[strip] == 0.0)
+    assert np.all(eroded[strip] <= 0.002 * (1.0 + 1e-12))
+    assert flow.parameters["entrainment"] == law
+    assert flow.parameters["entrainment_bed_density"] == (bed_density or 2000.0)
+
+
+def test_hungr_growth_is_exponential_in_the_distance_travelled():
+    # A block on a 30 degree reference plane, held by Coulomb friction with
+    # tan(delta) = tan(theta): friction balances gravity. The eroded material
+    # joins at rest (the speed falls as the block grows), so the distance is
+    # the integral of the mass-weighted mean speed.
+    theta, growth_rate = 30.0, 0.02
+    grid = RasterModelGrid((5, 100), xy_spacing=1.0)
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    grid.add_zeros("topographic__elevation", at="node")
+    core = grid.status_at_node == NodeStatus.CORE
+    block = core & (grid.x_of_node >= 5.0) & (grid.x_of_node < 20.0)
+    grid.add_zeros("granular_flow__depth", at="node")[block] = 1.0
+    grid.add_zeros("granular_flow__x_velocity", at="node")[block] = 8.0
+    grid.add_full(SOIL_FIELD, 10.0, at="node")
+    flow = ShallowGranularFlow(
+        grid, rheology="hydraulic", basal_friction_angle=theta, reference_slope=theta,
+        entrainment="hungr", growth_rate=growth_rate,
+    )  # fmt: skip
+    depth, u, v = (grid.at_node[name] for name in STATE_FIELDS)
+
+    def mean_speed():
+        return float(np.sum(depth * np.hypot(u, v)) / np.sum(depth))
+
+    released, distance, speed, interval = flow.total_volume, 0.0, mean_speed(), 0.05
+    for _ in range(60):
+        flow.run_one_step(interval)
+        new_speed = mean_speed()
+        distance += 0.5 * (speed + new_speed) * interval
+        speed = new_speed
+    growth = flow.total_volume / released
+    # 3 s: 19.4 m travelled, the volume grown by 47 %; error measured 6e-5.
+    assert distance > 19.0 and growth > 1.45
+    assert growth == pytest.approx(math.exp(growth_rate * distance), rel=1e-2)
+    assert growth == pytest.approx(math.exp(growth_rate * distance), rel=2e-4)
+
+
+def uniform_layer(law, theta=30.0, **parameters):
+    """A uniform layer 1 m thick at 5 m/s on a periodic 30 degree plane, friction = gravity."""
+    grid = periodic_channel(20, 1.0)
+    core = grid.status_at_node == NodeStatus.CORE
+    grid.at_node["granular_flow__depth"][core] = 1.0
+    grid.add_zeros("granular_flow__x_velocity", at="node")[core] = 5.0
+    grid.add_full(SOIL_FIELD, 10.0, at="node")
+    flow = ShallowGranularFlow(
+        grid, rheology="hydraulic", basal_friction_angle=theta, reference_slope=theta,
+        entrainment=law, **parameters,
+    )  # fmt: skip
+    return grid, flow, core
+
+
+def test_uniform_layer_grows_linearly_in_time_at_constant_momentum():
+    # dV/dt = E_s |q| A and q does not change: V = V0 (1 + E_s q t / H0) exactly.
+    grid, flow, core = uniform_layer("hungr", growth_rate=0.01)
+    released = flow.total_volume
+    for _ in range(6):
+        flow.run_one_step(0.5)
+        depth, u = (grid.at_node[name][core] for name in STATE_FIELDS[:2])
+        assert flow.total_volume / released == pytest.approx(
+            1.0 + 0.01 * 5.0 * flow.elapsed_time, rel=1e-12
+        )
+        np.testing.assert_allclose(depth * u, 5.0, rtol=1e-12)
+        assert np.ptp(depth) == 0.0
+
+
+def test_shear_stress_law_takes_the_basal_stress_from_the_friction_projection():
+    # Coulomb friction balancing gravity: tau_b = rho g sin(theta) h, and with
+    # H u = q fixed the bed is lowered at rho g sin(theta) q / (e_b rho_bed).
+    grid, flow, core = uniform_layer(
+        "shear_stress", critical_shear_stress=0.0, erosion_energy=5000.0, bed_density=1800.0
+    )
+    flow.run_one_step(1.0)
+    rate = 2000.0 * 9.81 * math.sin(math.radians(30.0)) * 5.0 / (5000.0 * 1800.0)
+    np.testing.assert_allclose(grid.at_node[ERODED_FIELD][core], rate * 1.0, rtol=1e-12)
+    np.testing.assert_allclose(
+        grid.at_node["granular_flow__depth"][core], 1.0 + rate * 1800.0 / 2000.0, rtol=1e-12
+    )
+    # A bed stronger than the stress (9.8 kPa) is not eroded.
+    grid, flow, core = uniform_layer("shear_stress", critical_shear_stress=9900.0)
+    flow.run_one_step(1.0)
+    assert np.all(grid.at_node[ERODED_FIELD] == 0.0)
+
+
+def test_entrainment_keeps_the_momentum_on_a_frictionless_flat():
+    # A periodic channel, a hump on a uniform layer moving at 2 m/s: within a
+    # call the bed of the geometry is flat and entrainment adds mass at rest.
+    # (The next call feels the slopes of the unevenly eroded bed.)
+    grid = periodic_channel(30, 1.0)
+    core = grid.status_at_node == NodeStatus.CORE
+    hump = 1.0 + 0.5 * np.exp(-((grid.x_of_node - 10.0) ** 2) / 8.0)
+    grid.at_node["granular_flow__depth"][core] = hump[core]
+    grid.add_zeros("granular_flow__x_velocity", at="node")[core] = 2.0
+    grid.add_full(SOIL_FIELD, 10.0, at="node")
+    flow = ShallowGranularFlow(
+        grid, rheology="hydraulic", basal_friction_angle=0.0, entrainment="hungr",
+        growth_rate=0.05,
+    )  # fmt: skip
+
+    def momentum():
+        return [float(np.sum((flow.vertical_thickness * grid.at_node[name])[core])) for name in
+                STATE_FIELDS[1:]]  # fmt: skip
+
+    before = momentum()
+    released = flow.total_volume
+    flow.run_one_step(2.0)
+    assert flow.total_volume / released == pytest.approx(1.2, rel=1e-12)  # 1 + E_s |q| t / H
+    assert momentum()[0] == pytest.approx(before[0], rel=1e-14)
+    assert abs(momentum()[1]) < 1e-14 * before[0]
+
+
+def fields_after(entrainment, soil, **parameters):
+    grid = closed_slope(soil=soil)
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=15.0, entrainment=entrainment, **parameters
+    )
+    for _ in range(3):
+        flow.run_one_step(0.5)
+    return grid, flow
+
+
+@pytest.mark.parametrize("law", sorted(LAWS))
+def test_no_erodible_layer_changes_nothing_bitwise(law):
+    grid, flow = fields_after(None, 0.0)
+    eroding_grid, eroding = fields_after(law, 0.0, **LAWS[law])
+    assert eroding.substeps == flow.substeps
+    for name in grid.at_node:
+        np.testing.assert_array_equal(eroding_grid.at_node[name], grid.at_node[name], err_msg=name)
+    assert np.all(eroding_grid.at_node[ERODED_FIELD] == 0.0)
+    assert eroding.entrained_volume == 0.0
+    assert ERODED_FIELD not in grid.at_node  # the default path adds no field
+
+
+def test_deposit_lays_the_flow_into_the_landscape_by_mass():
+    grid = closed_slope()
+    z0 = grid.at_node["topographic__elevation"].copy()
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=30.0, entrainment="hungr", growth_rate=0.01,
+        bed_density=2500.0,
+    )  # fmt: skip
+    released = flow.total_volume
+    for _ in range(4):
+        flow.run_one_step(1.0)
+    soil = grid.at_node[SOIL_FIELD].copy()
+    z = grid.at_node["topographic__elevation"].copy()
+    thickness = flow.vertical_thickness
+    volume = flow.total_volume
+    laid = flow.deposit()
+    assert laid == pytest.approx(volume * 2000.0 / 2500.0, rel=1e-12)
+    np.testing.assert_allclose(
+        grid.at_node["topographic__elevation"] - z, thickness * 0.8, rtol=1e-12, atol=1e-14
+    )
+    np.testing.assert_allclose(grid.at_node[SOIL_FIELD] - soil, thickness * 0.8, atol=1e-14)
+    for name in STATE_FIELDS:
+        assert np.all(grid.at_node[name] == 0.0)
+    assert flow.total_volume == 0.0
+    # The bed's mass is back where it was: eroded rock and soil, and the flow.
+    change = float(np.sum(grid.at_node["topographic__elevation"] - z0))
+    assert change * 2500.0 == pytest.approx(released * 2000.0, rel=1e-12)
+    # The next step runs on the new surface and finds no flow.
+    flow.run_one_step(1.0)
+    assert flow.total_volume == 0.0
+
+
+def test_bad_input_is_named():
+    grid = closed_slope()
+    grid.at_node.pop(SOIL_FIELD)
+    with pytest.raises(ValueError, match="no field 'soil__depth'"):
+        ShallowGranularFlow(grid, entrainment="hungr")
+    grid = closed_slope()
+    cases = [
+        ({"entrainment": "hungr", "growth_rate": -0.01}, "growth_rate must be a number >= 0"),
+        (
+            {"entrainment": "shear_stress", "critical_shear_stress": -1.0},
+            "critical_shear_stress must be a number >= 0",
+        ),
+        ({"entrainment": "shear_stress", "erosion_energy": 0.0}, "erosion_energy must be"),
+        ({"entrainment": "hungr", "bed_density": -1.0}, "bed_density must be a positive"),
+        ({"entrainment": "hungry"}, r"unknown entrainment 'hungry'; choose one of \['hungr'"),
+        ({"growth_rate": 0.01}, "growth_rate: a parameter of entrainment laws, but entrainment"),
+        (
+            {"entrainment": McDougallHungr(), "growth_rate": 0.01},
+            r"growth_rate: .* entrainment is McDougallHungr\(...\)",
+        ),
+        (
+            {"entrainment": "hungr", "erosion_energy": 10.0},
+            "erosion_energy: not a parameter of entrainment 'hungr'",
+        ),
+        (
+            {"entrainment": "hungr", "growth_rate": np.ones(3)},
+            "entrainment map growth_rate has 3 values for 420 nodes",
+        ),
+    ]
+    for keywords, message in cases:
+        with pytest.raises(ValueError, match=message):
+            ShallowGranularFlow(grid, **keywords)
+    grid.at_node[SOIL_FIELD][40] = -0.5
+    with pytest.raises(ValueError, match=r"soil__depth must be finite and >= 0 m .* node 40"):
+        ShallowGranularFlow(grid, entrainment="hungr")
+    grid.at_node[SOIL_FIELD][40] = 0.5
+    flow = ShallowGranularFlow(grid, entrainment="hungr")
+    grid.at_node[SOIL_FIELD][41] = np.nan  # a driver's edit between calls
+    with pytest.raises(ValueError, match="the first is node 41"):
+        flow.run_one_step(0.1)
+
+
+def test_a_growth_rate_map_erodes_only_where_it_is_positive():
+    grid = closed_slope()
+    erodible = grid.x_of_node < 12.0
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=15.0, entrainment="hungr",
+        growth_rate=np.where(erodible, 0.02, 0.0),
+    )  # fmt: skip
+    for _ in range(3):
+        flow.run_one_step(0.75)
+    eroded = grid.at_node[ERODED_FIELD]
+    assert np.any(eroded[erodible] > 0.0)
+    assert np.all(eroded[~erodible] == 0.0)
