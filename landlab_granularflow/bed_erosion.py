@@ -45,6 +45,8 @@ from .solver import kernels
 SOIL_FIELD = "soil__depth"
 #: The cumulative eroded depth, m, measured vertically.
 ERODED_FIELD = "granular_flow__eroded_depth"
+#: The fields that erosion changes.
+BED_FIELDS = ("topographic__elevation", SOIL_FIELD, ERODED_FIELD)
 #: The flow's fields that :meth:`MaterialBudget.deposit` clears.
 FLOW_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
 
@@ -125,6 +127,26 @@ class BedErosion:
         if not grid.has_field(ERODED_FIELD, at="node"):
             grid.add_zeros(ERODED_FIELD, at="node", units="m")
         self.volume = 0.0
+        self.changed = False
+
+    def begin(self):
+        """Check ``soil__depth`` and keep the bed as it is, for :meth:`undo`.
+
+        Called at the start of each ``run_one_step`` call (a driver may have
+        changed the layer in between).
+        """
+        check_soil_depth(self._grid)
+        self._kept = (self.volume, *(self._grid.at_node[name].copy() for name in BED_FIELDS))
+
+    def undo(self):
+        """Put the bed back as :meth:`begin` found it, after a call that broke down.
+
+        The fields of the flow keep the state at the start of such a call;
+        the bed goes back with them, so that mass stays conserved.
+        """
+        self.volume, *kept = self._kept
+        for name, values in zip(BED_FIELDS, kept, strict=True):
+            self._grid.at_node[name][:] = values
         self.changed = False
 
     def __call__(self, solver, dt):

@@ -14,7 +14,6 @@ import warnings
 import numpy as np
 
 from . import terrain as _terrain
-from .bed_erosion import check_soil_depth
 from .field_sync import count_differences
 from .field_sync import count_state_differences
 from .field_sync import write_state
@@ -101,13 +100,17 @@ class SolverLink:
             keep the state at ``time``.
         """
         if self._erosion is not None:
-            check_soil_depth(self._grid)
+            self._erosion.begin()
         try:
             steps, outflow, last = self.solver.advance(dt, start_time=time, peaks=peaks)
         except NumericalInstabilityError as error:
             # The fields still hold the state at the start of the call; the
             # next call starts from them, not from the broken solver state.
             self._synced = False
+            if self._erosion is not None:
+                # And from the bed of that time, in the geometry too.
+                self._erosion.undo()
+                self._geometry_key = None
             x, y = self._grid.x_of_node[error.node], self._grid.y_of_node[error.node]
             raise NumericalInstabilityError(
                 f"{error} (x = {x:g} m, y = {y:g} m); the fields keep the state at t = {time:g} s",

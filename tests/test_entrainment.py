@@ -12,6 +12,7 @@ from landlab import NodeStatus
 from landlab import RasterModelGrid
 
 from landlab_granularflow import McDougallHungr
+from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow.bed_erosion import ERODED_FIELD
 from landlab_granularflow.bed_erosion import SOIL_FIELD
@@ -285,3 +286,30 @@ def test_a_growth_rate_map_erodes_only_where_it_is_positive():
     eroded = grid.at_node[ERODED_FIELD]
     assert np.any(eroded[erodible] > 0.0)
     assert np.all(eroded[~erodible] == 0.0)
+
+
+def test_a_call_that_breaks_down_leaves_the_bed_as_it_was():
+    grid = closed_slope()
+    flow = ShallowGranularFlow(grid, basal_friction_angle=15.0, entrainment="hungr")
+    flow.run_one_step(0.5)
+    before = {name: grid.at_node[name].copy() for name in grid.at_node}
+    volume, entrained = flow.total_volume, flow.entrained_volume
+    solver = flow._link.solver
+    erode, calls = solver.after_step, []
+
+    def erode_then_break(solver, dt):
+        erode(solver, dt)  # the bed is lowered, then the run breaks down
+        calls.append(dt)
+        if len(calls) == 5:
+            raise NumericalInstabilityError("a test's breakdown", 0.75, 100)
+
+    solver.after_step = erode_then_break
+    with pytest.raises(NumericalInstabilityError, match="a test's breakdown"):
+        flow.run_one_step(0.5)
+    for name in (*STATE_FIELDS, "topographic__elevation", SOIL_FIELD, ERODED_FIELD):
+        np.testing.assert_array_equal(grid.at_node[name], before[name], err_msg=name)
+    assert flow.entrained_volume == entrained
+    solver.after_step = erode
+    flow.run_one_step(0.5)  # goes on from the fields and the bed at t = 0.5 s
+    eroded = float(np.sum(grid.at_node[ERODED_FIELD])) * grid.dx * grid.dy
+    assert flow.total_volume - volume == pytest.approx(eroded - entrained, rel=1e-10)
