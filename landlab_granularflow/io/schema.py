@@ -26,6 +26,8 @@ variable               dimensions     content
                                       NaN (the ``_FillValue``) where the
                                       flow never arrived
 ``final_depth``        (y, x)         depth when the dataset was made, m
+``final_erosion``      (y, x)         with entrainment: the eroded depth
+                                      then, m, vertical
 ``parameter_<name>``   (y, x)         run parameters that are maps
 ``crs``                ()             grid mapping, where a CRS is known
 =====================  =============  =======================================
@@ -47,6 +49,7 @@ from datetime import datetime
 
 import numpy as np
 
+from ..bed_erosion import ERODED_FIELD
 from ..component import ShallowGranularFlow
 from ..version import __version__
 from .georeference import names_geographic_crs
@@ -140,6 +143,10 @@ def map_variables(grid, mapping):
         {"units": "m", "long_name": "Bed-normal thickness of the deposit at the end of the run",
          **mapping},
     )  # fmt: skip
+    if ERODED_FIELD in grid.at_node:
+        variables["final_erosion"] = (
+            dims, as_map(ERODED_FIELD), {**field_attributes(grid, ERODED_FIELD), **mapping}
+        )  # fmt: skip
     return variables
 
 
