@@ -63,6 +63,12 @@ def build_component_keywords(model, *, where="the configuration"):
     numerics = NumericalOptions.defaults()
     keywords, options = {}, {}
     for name, value in model.items():
+        if name == "entrainment":
+            # A run file has no table for the erodible layer (soil__depth) yet.
+            raise ConfigError(
+                f"{where}: [model] entrainment is not available in run files yet; use "
+                "ShallowGranularFlow(..., entrainment=...) on a grid with soil__depth"
+            )
         if isinstance(value, dict) and name in _rheology.LAWS:
             keywords[name] = _instance(value, _rheology.LAWS[name], name, where)
             continue
