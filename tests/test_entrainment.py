@@ -13,9 +13,13 @@ from landlab import RasterModelGrid
 
 from landlab_granularflow import McDougallHungr
 from landlab_granularflow import NumericalInstabilityError
+from landlab_granularflow import Recorder
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow import read_run
 from landlab_granularflow.bed_erosion import ERODED_FIELD
 from landlab_granularflow.bed_erosion import SOIL_FIELD
+from landlab_granularflow.model_table import ConfigError
+from landlab_granularflow.model_table import build_component_keywords
 from tests.helpers import periodic_channel
 
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
@@ -313,3 +317,31 @@ def test_a_call_that_breaks_down_leaves_the_bed_as_it_was():
     flow.run_one_step(0.5)  # goes on from the fields and the bed at t = 0.5 s
     eroded = float(np.sum(grid.at_node[ERODED_FIELD])) * grid.dx * grid.dy
     assert flow.total_volume - volume == pytest.approx(eroded - entrained, rel=1e-10)
+
+
+def test_a_recorded_run_keeps_the_eroded_depth_and_the_law(tmp_path):
+    grid = closed_slope()
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=15.0, entrainment="shear_stress", bed_density=1800.0,
+        **LAWS["shear_stress"],
+    )  # fmt: skip
+    recorder = Recorder(flow, interval=0.5, fields=[*STATE_FIELDS, ERODED_FIELD])
+    recorder.run(1.5)
+    recorder.to_netcdf(tmp_path / "run.nc")
+    ds = read_run(tmp_path / "run.nc")
+    eroded = grid.at_node[ERODED_FIELD].reshape(grid.shape)
+    np.testing.assert_array_equal(ds["final_erosion"].values, eroded)
+    np.testing.assert_array_equal(ds["eroded_depth"].values[-1], eroded)  # the last frame
+    assert ds["final_erosion"].attrs["units"] == "m"
+    np.testing.assert_array_equal(
+        ds["elevation"].values, grid.at_node["topographic__elevation"].reshape(grid.shape)
+    )
+    assert ds.attrs["parameter_entrainment"] == "shear_stress"
+    assert ds.attrs["parameter_entrainment_erosion_energy"] == 200.0
+    assert ds.attrs["parameter_entrainment_bed_density"] == 1800.0
+    assert "entrainment_critical_shear_stress: Pa" in ds.attrs["attribute_units"]
+
+
+def test_run_files_refuse_entrainment_by_name():
+    with pytest.raises(ConfigError, match=r"\[model\] entrainment is not available in run files"):
+        build_component_keywords({"entrainment": "hungr", "growth_rate": 0.01})
