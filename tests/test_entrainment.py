@@ -74,28 +74,35 @@ def test_a_closed_box_conserves_mass_with_the_bed(law, bed_density):
     assert flow.parameters["entrainment_bed_density"] == (bed_density or 2000.0)
 
 
-def test_hungr_growth_is_exponential_in_the_distance_travelled():
-    # A block on a 30 degree reference plane, held by Coulomb friction with
-    # tan(delta) = tan(theta): friction balances gravity. The eroded material
-    # joins at rest (the speed falls as the block grows), so the distance is
-    # the integral of the mass-weighted mean speed.
+@pytest.mark.parametrize("on_dem", [False, True])
+def test_hungr_growth_is_exponential_in_the_distance_travelled(on_dem):
+    # A block on a 30 degree plane (the reference plane, or a DEM), held by
+    # Coulomb friction with tan(delta) = tan(theta): friction balances
+    # gravity. The eroded material joins at rest (the speed falls as the
+    # block grows), so the distance is the integral of the mass-weighted
+    # mean 3-D speed.
     theta, growth_rate = 30.0, 0.02
+    slope = math.tan(math.radians(theta))
     grid = RasterModelGrid((5, 100), xy_spacing=1.0)
     grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
-    grid.add_zeros("topographic__elevation", at="node")
+    grid.add_field("topographic__elevation", slope * (100.0 - grid.x_of_node) * on_dem)
     core = grid.status_at_node == NodeStatus.CORE
     block = core & (grid.x_of_node >= 5.0) & (grid.x_of_node < 20.0)
     grid.add_zeros("granular_flow__depth", at="node")[block] = 1.0
-    grid.add_zeros("granular_flow__x_velocity", at="node")[block] = 8.0
+    # 8 m/s along the bed; on the DEM the field is the horizontal component.
+    along = math.cos(math.radians(theta)) if on_dem else 1.0
+    grid.add_zeros("granular_flow__x_velocity", at="node")[block] = 8.0 * along
     grid.add_full(SOIL_FIELD, 10.0, at="node")
+    plane = {} if on_dem else {"reference_slope": theta}
     flow = ShallowGranularFlow(
-        grid, rheology="hydraulic", basal_friction_angle=theta, reference_slope=theta,
-        entrainment="hungr", growth_rate=growth_rate,
+        grid, rheology="hydraulic", basal_friction_angle=theta, entrainment="hungr",
+        growth_rate=growth_rate, centripetal_friction=False, **plane,
     )  # fmt: skip
-    depth, u, v = (grid.at_node[name] for name in STATE_FIELDS)
+    u, v = (grid.at_node[name] for name in STATE_FIELDS[1:])
 
     def mean_speed():
-        return float(np.sum(depth * np.hypot(u, v)) / np.sum(depth))
+        thickness = flow.vertical_thickness
+        return float(np.sum(thickness * np.hypot(u, v)) / np.sum(thickness)) / along
 
     released, distance, speed, interval = flow.total_volume, 0.0, mean_speed(), 0.05
     for _ in range(60):
@@ -104,10 +111,12 @@ def test_hungr_growth_is_exponential_in_the_distance_travelled():
         distance += 0.5 * (speed + new_speed) * interval
         speed = new_speed
     growth = flow.total_volume / released
-    # 3 s: 19.4 m travelled, the volume grown by 47 %; error measured 6e-5.
+    # 3 s: 19.4 m travelled, the volume grown by 47 %; the error measured
+    # 6e-5 on the reference plane, 2.1e-3 on the DEM (whose eroded trench
+    # steepens the bed that the speeds are measured on).
     assert distance > 19.0 and growth > 1.45
     assert growth == pytest.approx(math.exp(growth_rate * distance), rel=1e-2)
-    assert growth == pytest.approx(math.exp(growth_rate * distance), rel=2e-4)
+    assert growth == pytest.approx(math.exp(growth_rate * distance), rel=3e-3 if on_dem else 2e-4)
 
 
 def uniform_layer(law, theta=30.0, **parameters):
