@@ -84,6 +84,7 @@ from .options import OPTION_UNITS
 from .options import numerical_options
 from .options import refuse_as_keywords
 from .rheology.entrainment import build_entrainment
+from .rheology.entrainment import parameter_names as entrainment_parameters
 from .rheology.parameters import law_entries
 from .solver import HazardPeaks
 from .solver_link import SolverLink
@@ -242,7 +243,7 @@ class ShallowGranularFlow(MaterialBudget, Component):
             basal_friction,
             _law_keywords(grid, law_parameters),
             shared={"gravity": self._gravity},
-            known=own_keywords(),
+            known=[*own_keywords(), *entrainment_parameters()],
         )
         if entrainment is not None:
             entrainment = BedErosion(grid, entrainment, density=self._density)

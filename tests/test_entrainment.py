@@ -270,6 +270,10 @@ def test_bad_input_is_named():
             "erosion_energy: not a parameter of entrainment 'hungr'",
         ),
         (
+            {"entrainment": "hungr", "growth_rat": 0.01},
+            r"growth_rat: unknown keyword \(did you mean growth_rate\?\)",
+        ),
+        (
             {"entrainment": "hungr", "growth_rate": np.ones(3)},
             "entrainment map growth_rate has 3 values for 420 nodes",
         ),

@@ -222,6 +222,17 @@ class ShearStressEntrainment(Entrainment, name="shear_stress"):
         return excess * speed / (self._at("erosion_energy", nodes) * bed_density * cosine)
 
 
+def parameter_names():
+    """Names of the parameters that a registered entrainment law declares.
+
+    Examples
+    --------
+    >>> sorted(parameter_names())
+    ['bed_density', 'critical_shear_stress', 'erosion_energy', 'growth_rate']
+    """
+    return {p.name for cls in Entrainment.registry.values() for p in cls.declared_parameters}
+
+
 def build_entrainment(choice, keywords):
     """The entrainment law of a run, and the keywords left for the other laws.
 
@@ -253,7 +264,7 @@ def build_entrainment(choice, keywords):
     ...
     ValueError: growth_rate: a parameter of entrainment laws, but entrainment is None; ...
     """
-    declared = {p.name for cls in Entrainment.registry.values() for p in cls.declared_parameters}
+    declared = parameter_names()
     given = {name: value for name, value in keywords.items() if name in declared}
     rest = {name: value for name, value in keywords.items() if name not in declared}
     if choice is None or isinstance(choice, Entrainment):
