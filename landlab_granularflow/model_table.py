@@ -64,10 +64,10 @@ def build_component_keywords(model, *, where="the configuration"):
     keywords, options = {}, {}
     for name, value in model.items():
         if name == "entrainment":
-            # A run file has no table for the erodible layer (soil__depth) yet.
+            # The law needs the erodible layer too: they go together in a table.
             raise ConfigError(
-                f"{where}: [model] entrainment is not available in run files yet; use "
-                "ShallowGranularFlow(..., entrainment=...) on a grid with soil__depth"
+                f"{where}: [model] entrainment belongs in an [entrainment] table, with its "
+                "parameters and the erodible layer (law = ..., soil_depth = ...)"
             )
         if isinstance(value, dict) and name in _rheology.LAWS:
             keywords[name] = _instance(value, _rheology.LAWS[name], name, where)

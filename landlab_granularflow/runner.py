@@ -33,6 +33,9 @@ paths are relative to the file::
     netcdf = "runout.nc"          # in the output folder
     maps = true                   # PNG hazard maps next to it
 
+    # [entrainment]               # optional: bed entrainment (entrainment_table)
+    # law = "hungr"               # growth_rate, ...; soil_depth = 2.0 (m) or a raster
+
 NoData and NaN cells of the DEM are open boundary nodes by default: material
 that reaches them leaves the grid, as it does through the grid's perimeter
 (``nodata = "wall"`` makes them walls instead; see
@@ -77,6 +80,8 @@ from landlab import NodeStatus
 
 from .component import ShallowGranularFlow
 from .driver import advance
+from .entrainment_table import check_entrainment_table
+from .entrainment_table import entrainment_keywords
 from .io.checkpoint import read_checkpoint
 from .io.checkpoint import write_checkpoint
 from .io.dem import FORMAT_OF_SUFFIX
@@ -152,6 +157,7 @@ _SECTIONS = {
     "run": {"duration": "seconds", "output_interval": "seconds", "stop_at_rest": "boolean"},
     "output": {"netcdf": "path", "maps": "boolean"},
     "ensemble": None,  # read and checked by landlab_granularflow.ensemble
+    "entrainment": None,  # checked by landlab_granularflow.entrainment_table
 }  # fmt: skip
 
 
@@ -179,6 +185,8 @@ class RunConfig:
         File name of the NetCDF output, in the output folder.
     maps : bool
         Also write PNG hazard maps.
+    entrainment : dict
+        The checked ``[entrainment]`` table (:mod:`~landlab_granularflow.entrainment_table`).
     """
 
     dem: dict
@@ -189,6 +197,7 @@ class RunConfig:
     stop_at_rest: bool = True
     netcdf: str = "runout.nc"
     maps: bool = True
+    entrainment: dict = field(default_factory=dict)
 
 
 def load_config(path, **overrides):
@@ -250,6 +259,7 @@ def load_config(path, **overrides):
         stop_at_rest=run_table.get("stop_at_rest", RunConfig.stop_at_rest),
         netcdf=output.get("netcdf", RunConfig.netcdf),
         maps=output.get("maps", RunConfig.maps),
+        entrainment=check_entrainment_table(table.get("entrainment"), folder, str(path)),
     )
     build_component_keywords(config.model, where=str(path))
     return config
@@ -341,7 +351,8 @@ def build_run(config):
         where = f"release mask {str(release['mask'])!r}"
         mask = read_raster(release["mask"]).at_nodes_of(grid, what=where)
         released = release_from_mask(grid, np.nan_to_num(mask), release["thickness"], **placement)
-    flow = ShallowGranularFlow(grid, **build_component_keywords(config.model))
+    erosion = entrainment_keywords(grid, config.entrainment)
+    flow = ShallowGranularFlow(grid, **build_component_keywords(config.model), **erosion)
     return grid, flow, released
 
 
@@ -404,6 +415,8 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         config = load_config(config)
     if resume and output_dir is None:
         raise ValueError("resume needs the output_dir of the interrupted run")
+    if resume and config.entrainment:  # its checkpoint does not keep the eroded bed
+        raise ValueError("resume: a run with an [entrainment] table cannot be resumed yet")
     grid, flow, released = build_run(config)
     checkpoint = resumed_from = None
     if output_dir is None:
@@ -489,6 +502,7 @@ def summarize(grid, flow, released, *, outflow_at_node=None):
     summary = {
         "released": released,
         "deposited": flow.total_volume,
+        "entrained": flow.entrained_volume,
         "outflow": flow.volume_outflow,
         "max_speed": float(grid.at_node["granular_flow__max_speed"].max()),
         "closed_nodes": int(np.count_nonzero(grid.status_at_node == NodeStatus.CLOSED)),
@@ -496,8 +510,9 @@ def summarize(grid, flow, released, *, outflow_at_node=None):
         "simulated_time": flow.elapsed_time,
         "steps": flow.substeps,
     }
+    gained = released + summary["entrained"]  # what entrainment added is no error
     summary["volume_error"] = (
-        abs(summary["deposited"] + summary["outflow"] - released) / released if released else 0.0
+        abs(summary["deposited"] + summary["outflow"] - gained) / released if released else 0.0
     )
     source = grid.at_node["granular_flow__arrival_time"] == 0.0
     deposit = depth > DEPOSIT_DEPTH
