@@ -16,13 +16,20 @@ from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import Recorder
 from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow import read_run
+from landlab_granularflow import runner
 from landlab_granularflow.bed_erosion import ERODED_FIELD
 from landlab_granularflow.bed_erosion import SOIL_FIELD
 from landlab_granularflow.model_table import ConfigError
 from landlab_granularflow.model_table import build_component_keywords
 from tests.helpers import periodic_channel
+from tests.test_bad_input import CONFIG
+from tests.test_bad_input import edited
+from tests.test_bad_input import slope_grid
+from tests.test_bad_input import write_raster
 
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
+#: An [entrainment] table for the run file of tests.test_bad_input.
+ENTRAINMENT = '[entrainment]\nlaw = "hungr"\ngrowth_rate = 0.02\nsoil_depth = 1.0\n'
 LAWS = {
     "hungr": {"growth_rate": 0.02},
     "shear_stress": {"critical_shear_stress": 500.0, "erosion_energy": 200.0},
@@ -356,5 +363,59 @@ def test_a_recorded_run_keeps_the_eroded_depth_and_the_law(tmp_path):
 
 
 def test_run_files_refuse_entrainment_by_name():
-    with pytest.raises(ConfigError, match=r"\[model\] entrainment is not available in run files"):
+    with pytest.raises(ConfigError, match=r"\[model\] entrainment belongs in an \[entrainment\]"):
         build_component_keywords({"entrainment": "hungr", "growth_rate": 0.01})
+
+
+@pytest.fixture
+def config(tmp_path):
+    """The run file of tests.test_bad_input, its rasters beside it."""
+    grid = slope_grid()
+    for name, field in (("dem", "topographic__elevation"), ("release", "thickness")):
+        write_raster(tmp_path / f"{name}.asc", grid, field)
+    path = tmp_path / "run.toml"
+    path.write_text(CONFIG)
+    return path
+
+
+def test_a_run_file_with_an_entrainment_table(config, tmp_path):
+    edited(config, ("[run]", ENTRAINMENT + "\n[run]"))
+    summary = runner.run(config, tmp_path / "out")
+    assert summary["entrained"] > 0.05 * summary["released"]
+    # What the bed added is in the balance, not an error of it.
+    assert summary["volume_error"] < 1e-10
+    ds = read_run(tmp_path / "out" / "run.nc")
+    assert ds.attrs["parameter_entrainment"] == "hungr"
+    assert ds.attrs["parameter_entrainment_growth_rate"] == 0.02
+    assert float(ds["final_erosion"].max()) > 0.0
+    with pytest.raises(ValueError, match="a run with an .entrainment. table cannot be resumed"):
+        runner.run(config, tmp_path / "out", resume=True)
+
+
+def test_a_soil_raster_is_the_erodible_layer_and_nodata_none(config):
+    grid = slope_grid()
+    grid.add_field("soil", np.where(grid.x_of_node < 20.0, 1.0, 0.5), at="node")
+    write_raster(config.parent / "soil.asc", grid, "soil", nodata_at=[30])
+    edited(config, ("[run]", ENTRAINMENT.replace("1.0", '"soil.asc"') + "\n[run]"))
+    built, flow, _ = runner.build_run(runner.load_config(config))
+    expected = grid.at_node["soil"].copy()
+    expected[30] = 0.0
+    np.testing.assert_array_equal(built.at_node[SOIL_FIELD], expected)
+    assert flow.entrainment.parameters()["growth_rate"] == 0.02
+
+
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        ('law = "hungry"\nsoil_depth = 1.0', r"\[entrainment\] needs a law, one of \['hungr'"),
+        ('law = "hungr"', r"\[entrainment\] needs soil_depth, the erodible layer"),
+        ('law = "hungr"\nsoil_depth = 1.0\ngrowth_rate = "fast"', "growth_rate must be a number"),
+        ('law = "hungr"\nsoil_depth = 1.0\ngrowth_rate = -0.1', "growth_rate must be a number >="),
+        ('law = "hungr"\nsoil_depth = 1.0\nerosion_energy = 5.0', "erosion_energy: not a param"),
+        ('law = "hungr"\nsoil_depth = 1.0\ndepth = 5.0', "depth: not a parameter of entrainment"),
+    ],
+)
+def test_a_bad_entrainment_table_is_named(config, table, message):
+    edited(config, ("[run]", f"[entrainment]\n{table}\n\n[run]"))
+    with pytest.raises(ConfigError, match=message):
+        runner.load_config(config)
