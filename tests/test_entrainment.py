@@ -19,6 +19,9 @@ from landlab_granularflow import read_run
 from landlab_granularflow import runner
 from landlab_granularflow.bed_erosion import ERODED_FIELD
 from landlab_granularflow.bed_erosion import SOIL_FIELD
+from landlab_granularflow.ensemble.distributions import Uniform
+from landlab_granularflow.ensemble.members import NUMERIC_PARAMETERS
+from landlab_granularflow.ensemble.members import Ensemble
 from landlab_granularflow.model_table import ConfigError
 from landlab_granularflow.model_table import build_component_keywords
 from tests.helpers import periodic_channel
@@ -419,3 +422,24 @@ def test_a_bad_entrainment_table_is_named(config, table, message):
     edited(config, ("[run]", f"[entrainment]\n{table}\n\n[run]"))
     with pytest.raises(ConfigError, match=message):
         runner.load_config(config)
+
+
+def test_an_ensemble_varies_the_entrainment_table(config):
+    edited(config, ("[run]", ENTRAINMENT + "\n[run]"))
+    ensemble = Ensemble(config, {"growth_rate": Uniform(0.01, 0.03)}, size=3, seed=1)
+    rates = [member.config.entrainment["growth_rate"] for member in ensemble.members]
+    assert rates == [member.parameters["growth_rate"] for member in ensemble.members]
+    assert all(0.01 <= rate <= 0.03 for rate in rates) and len(set(rates)) == 3
+    assert all(m.config.entrainment["soil_depth"] == 1.0 for m in ensemble.members)
+    _, flow, _ = runner.build_run(ensemble.members[2].config)
+    assert flow.entrainment.parameters()["growth_rate"] == rates[2]
+    assert NUMERIC_PARAMETERS["growth_rate"] == ("m-1", "Entrainment growth rate E_s")
+    with pytest.raises(ValueError, match="erosion_energy: not a parameter of entrainment 'hungr'"):
+        Ensemble(config, {"erosion_energy": Uniform(100.0, 200.0)}, size=2)
+    with pytest.raises(ValueError, match="growth_rate must be a number >= 0"):
+        Ensemble(config, members=[{"growth_rate": 0.01}, {"growth_rate": -0.01}])
+
+
+def test_an_ensemble_needs_the_entrainment_table_it_varies(config):
+    with pytest.raises(ValueError, match="growth_rate: a parameter of bed entrainment, but the"):
+        Ensemble(config, {"growth_rate": Uniform(0.01, 0.03)}, size=2)

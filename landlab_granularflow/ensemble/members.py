@@ -10,6 +10,8 @@ from .. import rheology as _rheology
 from .. import runner
 from ..component import own_keywords
 from ..model_table import build_component_keywords
+from ..rheology.entrainment import Entrainment
+from ..rheology.entrainment import build_entrainment
 from .distributions import Choice
 from .distributions import distribution_from_table
 from .distributions import uniform
@@ -22,9 +24,17 @@ LAW_PARAMETERS = {
     for name, parameter in _rheology.declarations().items()
     if parameter.is_quantity and name not in own_keywords()
 }
+#: The entrainment laws' parameters, set in the base run's ``[entrainment]``
+#: table: units and long name.
+ENTRAINMENT_PARAMETERS = {
+    parameter.name: (parameter.units, parameter.doc)
+    for cls in Entrainment.registry.values()
+    for parameter in cls.declared_parameters
+}
 #: Numeric parameters: units and long name.
 NUMERIC_PARAMETERS = {
     **LAW_PARAMETERS,
+    **ENTRAINMENT_PARAMETERS,
     "release_thickness_factor": ("1", "Scale factor on the release thickness"),
     "release_thickness": ("m", "Release thickness of a polygon or mask release"),
     "release_volume": ("m3", "Released volume the release thickness is scaled to"),
@@ -165,6 +175,7 @@ class Ensemble:
                 for index in range(int(size))
             ]
         self._check_release_parameters(values)
+        self._check_entrainment_parameters(values)
         self._members = tuple(self._member(index, v) for index, v in enumerate(values))
 
     @property
@@ -277,6 +288,20 @@ class Ensemble:
                     f"the release(s) {rasters} are rasters: vary release_thickness_factor instead"
                 )
 
+    def _check_entrainment_parameters(self, values):
+        varied = [name for name in (values[0] if values else ()) if name in ENTRAINMENT_PARAMETERS]
+        if not varied:
+            return
+        table = dict(self._base.entrainment)
+        if not table:
+            raise ValueError(
+                f"{', '.join(varied)}: a parameter of bed entrainment, but the base run has no "
+                "[entrainment] table"
+            )
+        law, _ = table.pop("law"), table.pop("soil_depth")
+        for member in values:
+            build_entrainment(law, {**table, **{name: member[name] for name in varied}})
+
     # -- members -------------------------------------------------------------
 
     def _member(self, index, values):
@@ -291,6 +316,8 @@ class Ensemble:
                 _set_law_parameter(model, name, values[name])
         if "release_thickness" in values:
             release["thickness"] = values["release_thickness"]
+        entrainment = copy.deepcopy(base.entrainment)
+        entrainment.update({n: v for n, v in values.items() if n in ENTRAINMENT_PARAMETERS})
         config = runner.RunConfig(
             dem=dict(base.dem),
             release=release,
@@ -300,6 +327,7 @@ class Ensemble:
             stop_at_rest=base.stop_at_rest,
             netcdf=base.netcdf,
             maps=False,
+            entrainment=entrainment,
         )
         return Member(
             index=index,
