@@ -6,9 +6,11 @@ parameter of a law selected by name reaches that law, so scripts can say
 ``rheology="savage_hutter", internal_friction_angle=35.0``, and a keyword
 that neither selected law declares is an error that names it
 (:func:`check_law_keywords`). Instances can be passed instead of strings;
-they take no keywords from the component.
+they take no keywords from the component. Every law method reads the
+solver's arrays from one :class:`LawInputs`.
 """
 
+from ..solver.law_inputs import LawInputs
 from .basal import BasalFriction
 from .coulomb import Coulomb
 from .coulomb import Voellmy
@@ -31,6 +33,7 @@ __all__ = [
     "EarthPressure",
     "Hungr",
     "Hydraulic",
+    "LawInputs",
     "MuI",
     "MuIFriction",
     "Parameter",

@@ -53,35 +53,30 @@ class BasalFriction(Selectable, DeclaredParameters):
     #: then asks for it before every sweep, else once).
     static_friction_varies = False
 
-    def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
+    def friction_factor(self, inputs, dt, factor):
         """Fill ``factor`` with the momentum scaling of the implicit friction step.
 
-        Only the nodes of ``segments`` are needed (the other entries are
-        never read).
+        Only the nodes of ``inputs.segments`` are needed (the other entries
+        are never read).
 
         Parameters
         ----------
-        speed : ndarray of float, shape (n_nodes,)
-            Predicted 3-D speed ``|U*|`` without friction, m/s.
-        normal_load : ndarray of float, shape (n_nodes,)
-            Basal normal load ``N = sigma_n / (rho h)``: the bed-normal
-            gravity, with the centripetal term where enabled, m/s^2. ``rho H
-            N`` is the normal force per unit horizontal area (``H`` the
-            vertical thickness).
-        thickness : ndarray of float, shape (n_nodes,)
-            Predicted bed-normal thickness ``h``, m.
+        inputs : LawInputs
+            The stage's arrays (:class:`~landlab_granularflow.solver.law_inputs.LawInputs`).
+            A law reads ``speed``, the predicted 3-D speed ``|U*|`` without
+            friction (m/s); ``normal_load``, ``N = sigma_n / (rho h)``, the
+            bed-normal gravity with the centripetal term where enabled (m/s^2;
+            ``rho H N`` is the normal force per unit horizontal area, ``H``
+            the vertical thickness); and ``normal_thickness``, the predicted
+            bed-normal thickness ``h`` (m).
         dt : float
             Step, s.
         factor : ndarray of float, shape (n_nodes,)
             Output factor in [0, 1]; 0 where the speed is 0.
-        segments : ndarray of int, shape (n_segments, 2)
-            ``(start, stop)`` ranges of the nodes to fill (the solver's
-            active region; :func:`~landlab_granularflow.solver.region.every_node`
-            covers a whole array).
         """
         raise NotImplementedError
 
-    def static_friction(self, thickness, cosine, out, segments):
+    def static_friction(self, inputs, out):
         """Fill ``out`` with the friction coefficient of material at rest.
 
         The ratio ``mu_0`` of the basal shear stress the bed can hold to the
@@ -92,14 +87,12 @@ class BasalFriction(Selectable, DeclaredParameters):
 
         Parameters
         ----------
-        thickness : ndarray of float, shape (n_nodes,)
-            Vertical thickness ``H``, m.
-        cosine : ndarray of float, shape (n_nodes,)
-            Cosine of the bed slope (the bed-normal thickness is ``c H``).
+        inputs : LawInputs
+            The stage's arrays; a law may read ``thickness`` (vertical ``H``,
+            m) and ``cosine`` (of the bed slope: the bed-normal thickness is
+            ``c H``), at the nodes of ``segments``.
         out : ndarray of float, shape (n_nodes,)
             Output coefficients.
-        segments : ndarray of int, shape (n_segments, 2)
-            ``(start, stop)`` ranges of the nodes to fill.
         """
         raise NotImplementedError
 

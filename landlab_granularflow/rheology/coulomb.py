@@ -35,11 +35,13 @@ class Coulomb(BasalFriction, name="coulomb"):
     ``tan(delta) = 0.5`` loses 0.4905 m/s in 0.1 s; one at 0.1 m/s stops:
 
     >>> import numpy as np
+    >>> from landlab_granularflow.rheology import LawInputs
     >>> from landlab_granularflow.solver.region import every_node
     >>> law = Coulomb(basal_friction_angle=np.degrees(np.arctan(0.5)))
     >>> factor = np.empty(2)
-    >>> law.friction_factor(np.array([1.0, 0.1]), np.full(2, 9.81), None, 0.1, factor,
-    ...                     every_node(2))
+    >>> inputs = LawInputs(every_node(2), speed=np.array([1.0, 0.1]),
+    ...                    normal_load=np.full(2, 9.81))
+    >>> law.friction_factor(inputs, 0.1, factor)
     >>> factor
     array([0.5095, 0.    ])
     """
@@ -55,13 +57,13 @@ class Coulomb(BasalFriction, name="coulomb"):
         """``mu = tan(delta)`` (scalar, or one value per node)."""
         return scalar_or_map(self._mu)
 
-    def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
-        self._check_maps(speed.size)
-        _coulomb_kernel(speed, normal_load, self._mu, dt, factor, segments)
+    def friction_factor(self, inputs, dt, factor):
+        self._check_maps(factor.size)
+        _coulomb_kernel(inputs.speed, inputs.normal_load, self._mu, dt, factor, inputs.segments)
 
-    def static_friction(self, thickness, cosine, out, segments):
+    def static_friction(self, inputs, out):
         self._check_maps(out.size)
-        fill_values(self._mu, out, segments)
+        fill_values(self._mu, out, inputs.segments)
 
 
 class Voellmy(BasalFriction, name="voellmy"):
@@ -102,10 +104,12 @@ class Voellmy(BasalFriction, name="voellmy"):
     ``U + 0.1 (0.2 * 9.81 + 9.81 U^2 / (500 * 2)) = 20`` gives ``U = 19.4333 m/s``.
     A cell at 0.1 m/s stops:
 
+    >>> from landlab_granularflow.rheology import LawInputs
     >>> from landlab_granularflow.solver.region import every_node
     >>> factor = np.empty(2)
-    >>> law.friction_factor(np.array([20.0, 0.1]), np.full(2, 9.81), np.full(2, 2.0), 0.1,
-    ...                     factor, every_node(2))
+    >>> inputs = LawInputs(every_node(2), speed=np.array([20.0, 0.1]),
+    ...                    normal_load=np.full(2, 9.81), normal_thickness=np.full(2, 2.0))
+    >>> law.friction_factor(inputs, 0.1, factor)
     >>> np.round(20.0 * factor, 4)
     array([19.4333,  0.    ])
     """
@@ -123,13 +127,16 @@ class Voellmy(BasalFriction, name="voellmy"):
         self._xi = self._values["voellmy_xi"]
         self._drag = self._values["gravity"] / self._xi
 
-    def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
-        self._check_maps(speed.size)
-        _voellmy_kernel(speed, normal_load, thickness, dt, self._mu, self._drag, factor, segments)
+    def friction_factor(self, inputs, dt, factor):
+        self._check_maps(factor.size)
+        _voellmy_kernel(
+            inputs.speed, inputs.normal_load, inputs.normal_thickness, dt, self._mu, self._drag,
+            factor, inputs.segments,
+        )  # fmt: skip
 
-    def static_friction(self, thickness, cosine, out, segments):
+    def static_friction(self, inputs, out):
         self._check_maps(out.size)
-        fill_values(self._mu, out, segments)
+        fill_values(self._mu, out, inputs.segments)
 
     def steady_speed(self, thickness, slope):
         """Speed of the steady uniform flow of thickness ``h`` on slope ``theta``.

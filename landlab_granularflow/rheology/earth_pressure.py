@@ -38,16 +38,12 @@ class EarthPressure(Selectable, DeclaredParameters):
     ----------
     needs_velocity_gradients : bool
         If True the solver computes the velocity gradients every stage and
-        passes them to :meth:`coefficients`.
+        passes them to :meth:`coefficients` (``inputs.gradients``; None
+        otherwise). Every other input is always there.
     needs_shear_rates : bool
         If False the closure reads only the normal strain rates ``du/dx``
         and ``dv/dy`` of the gradients (rows 0 and 3), and the solver leaves
         rows 1 and 2 unfilled.
-    needs_thickness : bool
-        If True :meth:`coefficients` also receives the vertical thickness
-        ``H`` and ``g_p``, the basal pressure per unit bulk density and
-        vertical thickness (``g cos^2(theta)`` on a DEM), so that a closure
-        can use the pressure ``rho g_p H``.
     carries_history : bool
         If True the coefficients are a property of the material, not of the
         current strain rate: the solver keeps ``kx`` and ``ky`` from step
@@ -58,43 +54,40 @@ class EarthPressure(Selectable, DeclaredParameters):
 
     needs_velocity_gradients = False
     needs_shear_rates = True
-    needs_thickness = False
     carries_history = False
     registry = {}
 
-    def coefficients(self, gradients, kx, ky, segments):
+    def coefficients(self, inputs, kx, ky):
         """Fill ``kx`` and ``ky`` (arrays of shape ``(n_nodes,)``).
 
-        Only the nodes of ``segments`` are needed; the other entries must
-        stay finite (they are read, and multiplied by zero thickness).
+        Only the nodes of ``inputs.segments`` are needed; the other entries
+        must stay finite (they are read, and multiplied by zero thickness).
 
         Parameters
         ----------
-        gradients : ndarray of float, shape (4, n_nodes)
-            ``du/dx, du/dy, dv/dx, dv/dy`` at nodes, 1/s (zero at dry nodes).
+        inputs : LawInputs
+            The stage's arrays (:class:`~landlab_granularflow.solver.law_inputs.LawInputs`):
+            ``gradients`` (``du/dx, du/dy, dv/dx, dv/dy`` at nodes, 1/s,
+            where :attr:`needs_velocity_gradients`), the thickness ``H`` and
+            ``pressure_gravity`` (the basal pressure is ``rho g_p H``).
         kx, ky : ndarray of float, shape (n_nodes,)
             Output earth-pressure coefficients.
-        segments : ndarray of int, shape (n_segments, 2)
-            ``(start, stop)`` ranges of the nodes to fill (the solver's
-            active region; :func:`~landlab_granularflow.solver.region.every_node`
-            covers a whole array).
         """
         raise NotImplementedError
 
-    def evolve(self, gradients, dt, kx, ky, segments):
+    def evolve(self, inputs, dt, kx, ky):
         """Update carried coefficients for the strain of one step (``carries_history``).
 
         Parameters
         ----------
-        gradients : ndarray of float, shape (4, n_nodes)
-            Velocity gradients at the end of the step, 1/s.
+        inputs : LawInputs
+            The arrays at the end of the step, with its velocity
+            ``gradients`` (1/s).
         dt : float
             Step, s.
         kx, ky : ndarray of float, shape (n_nodes,)
             The carried coefficients, already moved with the flow; updated
-            in place at the segments' nodes.
-        segments : ndarray of int, shape (n_segments, 2)
-            ``(start, stop)`` node ranges to update.
+            in place at the nodes of ``inputs.segments``.
         """
         raise NotImplementedError
 
@@ -123,16 +116,17 @@ class Hydraulic(EarthPressure, name="hydraulic"):
     Examples
     --------
     >>> import numpy as np
+    >>> from landlab_granularflow.rheology import LawInputs
     >>> from landlab_granularflow.solver.region import every_node
     >>> kx, ky = np.zeros(3), np.zeros(3)
-    >>> Hydraulic().coefficients(None, kx, ky, every_node(3))
+    >>> Hydraulic().coefficients(LawInputs(every_node(3)), kx, ky)
     >>> kx, ky
     (array([1., 1., 1.]), array([1., 1., 1.]))
     """
 
-    def coefficients(self, gradients, kx, ky, segments):
-        fill_segments(kx, 1.0, segments)
-        fill_segments(ky, 1.0, segments)
+    def coefficients(self, inputs, kx, ky):
+        fill_segments(kx, 1.0, inputs.segments)
+        fill_segments(ky, 1.0, inputs.segments)
 
     def rest_range(self):
         """``K = 1`` at rest as in motion."""
@@ -253,12 +247,13 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
     Examples
     --------
     >>> import numpy as np
+    >>> from landlab_granularflow.rheology import LawInputs
     >>> from landlab_granularflow.solver.region import every_node
     >>> sh = SavageHutter(internal_friction_angle=35.0, basal_friction_angle=25.0)
     >>> gradients = np.zeros((4, 2))
     >>> gradients[0] = [1.0, -1.0]   # du/dx: extension, compression
     >>> kx, ky = np.empty(2), np.empty(2)
-    >>> sh.coefficients(gradients, kx, ky, every_node(2))
+    >>> sh.coefficients(LawInputs(every_node(2), gradients=gradients), kx, ky)
     >>> np.round(kx, 4)
     array([0.7052, 3.2559])
     >>> SavageHutter(internal_friction_angle=20.0, basal_friction_angle=25.0)
@@ -312,16 +307,16 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
         """``K_x`` in compression (scalar or array)."""
         return scalar_or_map(self._table[1])
 
-    def coefficients(self, gradients, kx, ky, segments):
+    def coefficients(self, inputs, kx, ky):
         _savage_hutter_kernel(
-            gradients,
+            inputs.gradients,
             self._table,
             self._rest,
             self._rate,
             self._SWITCHES[self._values["switch"]],
             kx,
             ky,
-            segments,
+            inputs.segments,
         )
 
     def rest_range(self):

@@ -55,6 +55,7 @@ class Hungr(EarthPressure, name="hungr"):
     stretched by 1 % and softens by two fifths, down to the active limit:
 
     >>> import numpy as np
+    >>> from landlab_granularflow.rheology import LawInputs
     >>> from landlab_granularflow.solver.region import every_node
     >>> law = Hungr(internal_friction_angle=30.0, basal_friction_angle=20.0)
     >>> k_a, k_p = law.active_coefficient, law.passive_coefficient
@@ -63,7 +64,7 @@ class Hungr(EarthPressure, name="hungr"):
     >>> gradients = np.zeros((4, 1))
     >>> gradients[0], gradients[3] = -0.1, 0.1
     >>> kx, ky = np.ones(1), np.ones(1)
-    >>> law.evolve(gradients, 0.1, kx, ky, every_node(1))
+    >>> law.evolve(LawInputs(every_node(1), gradients=gradients), 0.1, kx, ky)
     >>> round(float(kx[0]), 4), round(float(ky[0]), 4)
     (1.414, 0.6317)
     """
@@ -98,13 +99,14 @@ class Hungr(EarthPressure, name="hungr"):
         """``K_p``, the upper limit (scalar or array)."""
         return scalar_or_map(self._limits[1])
 
-    def coefficients(self, gradients, kx, ky, segments):
+    def coefficients(self, inputs, kx, ky):
         """Nothing to do: K is the carried state, see :meth:`evolve`."""
 
-    def evolve(self, gradients, dt, kx, ky, segments):
+    def evolve(self, inputs, dt, kx, ky):
         _hungr_kernel(
-            gradients, dt, self._limits, self._loading, self._unloading, kx, ky, segments
-        )
+            inputs.gradients, dt, self._limits, self._loading, self._unloading, kx, ky,
+            inputs.segments,
+        )  # fmt: skip
 
     def rest_range(self):
         """``K_a`` to ``K_p``, the limits of the carried coefficient."""

@@ -158,22 +158,17 @@ class MuI(EarthPressure, name="mu_i"):
         Fixed-point iterations for the mean pressure, >= 0; 0 takes
         ``P = p_zz``. Two converge ``mu`` to 1e-7.
 
-    Attributes
-    ----------
-    needs_thickness : bool
-        True: :meth:`coefficients` uses the state's thickness and pressure
-        coefficient if the solver passes them.
-
     Examples
     --------
     Extension, compression and rest along x (``mu = mu_s``, no thickness):
 
     >>> import numpy as np
+    >>> from landlab_granularflow.rheology import LawInputs
     >>> from landlab_granularflow.solver.region import every_node
     >>> gradients = np.zeros((4, 3))
     >>> gradients[0] = [2.0, -2.0, 0.0]   # du/dx, 1/s
     >>> kx, ky = np.empty(3), np.empty(3)
-    >>> MuI().coefficients(gradients, kx, ky, every_node(3))
+    >>> MuI().coefficients(LawInputs(every_node(3), gradients=gradients), kx, ky)
     >>> np.round(kx, 4)
     array([0.4473, 2.2355, 1.    ])
 
@@ -181,7 +176,9 @@ class MuI(EarthPressure, name="mu_i"):
 
     >>> thickness = np.full(3, 0.02)
     >>> pressure_gravity = np.full(3, 9.81 * np.cos(np.radians(30.0)))
-    >>> MuI().coefficients(gradients, kx, ky, every_node(3), thickness, pressure_gravity)
+    >>> inputs = LawInputs(every_node(3), thickness=thickness,
+    ...                    pressure_gravity=pressure_gravity, gradients=gradients)
+    >>> MuI().coefficients(inputs, kx, ky)
     >>> np.round(kx, 4)
     array([0.4375, 2.2691, 1.    ])
     >>> MuI(mu_2=0.9)
@@ -191,7 +188,6 @@ class MuI(EarthPressure, name="mu_i"):
     """
 
     needs_velocity_gradients = True
-    needs_thickness = True
     declared_parameters = (
         Parameter("mu_s", "1", 0.381863, _single_friction,
                   "Static friction coefficient"),
@@ -224,13 +220,25 @@ class MuI(EarthPressure, name="mu_i"):
         # node, the quasi-static limit I = 0.
         self._quasi_static = (np.array([np.inf]), np.ones(1))
 
-    def coefficients(self, gradients, kx, ky, segments, thickness=None, pressure_gravity=None):
-        """Fill ``kx`` and ``ky`` at the nodes of ``segments``.
+    def coefficients(self, inputs, kx, ky):
+        """Fill ``kx`` and ``ky`` at the nodes of ``inputs.segments``.
+
+        Reads ``inputs.gradients``, and ``inputs.thickness`` with
+        ``inputs.pressure_gravity`` (see :meth:`friction`); without a
+        thickness ``mu = mu_s``.
+        """
+        _mu_i_kernel(
+            inputs.gradients, *self._law(inputs.thickness, inputs.pressure_gravity), kx, ky,
+            inputs.segments,
+        )  # fmt: skip
+
+    def friction(self, gradients, thickness, pressure_gravity):
+        """Inertial number and friction coefficient at every node.
 
         Parameters
         ----------
-        gradients, kx, ky, segments
-            As in :meth:`EarthPressure.coefficients`.
+        gradients : ndarray of float, shape (4, n_nodes)
+            ``du/dx, du/dy, dv/dx, dv/dy`` at nodes, 1/s.
         thickness : ndarray of float, shape (n_nodes,), optional
             The state's thickness ``H`` (vertical on a DEM, bed-normal on a
             reference plane), m. Without it ``mu = mu_s``.
@@ -238,16 +246,6 @@ class MuI(EarthPressure, name="mu_i"):
             ``g_p`` with ``p_zz = rho g_p H`` at the base, m/s^2: ``g c^2``
             on a DEM (``c`` the cosine of the bed slope), ``g cos(theta)``
             on a reference plane. Needed with ``thickness``.
-        """
-        _mu_i_kernel(gradients, *self._law(thickness, pressure_gravity), kx, ky, segments)
-
-    def friction(self, gradients, thickness, pressure_gravity):
-        """Inertial number and friction coefficient at every node.
-
-        Parameters
-        ----------
-        gradients, thickness, pressure_gravity
-            As in :meth:`coefficients`.
 
         Returns
         -------

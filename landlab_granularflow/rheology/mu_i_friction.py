@@ -99,16 +99,16 @@ class MuIFriction(BasalFriction, name="mu_i"):
         # U_I = scale sqrt(N) h^{3/2}
         self._scale = values["inertial_number_scale"] * self._bagnold
 
-    def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
-        self._check_maps(speed.size)
+    def friction_factor(self, inputs, dt, factor):
+        self._check_maps(factor.size)
         _mu_i_kernel(
-            speed, normal_load, thickness, dt, self._mu_s, self._rise, self._scale, factor,
-            segments,
+            inputs.speed, inputs.normal_load, inputs.normal_thickness, dt, self._mu_s, self._rise,
+            self._scale, factor, inputs.segments,
         )  # fmt: skip
 
-    def static_friction(self, thickness, cosine, out, segments):
+    def static_friction(self, inputs, out):
         self._check_maps(out.size)
-        fill_values(self._mu_s, out, segments)
+        fill_values(self._mu_s, out, inputs.segments)
 
     def steady_inertial_number(self, slope):
         """Inertial number ``I_theta`` of the steady uniform flow on slope ``theta``.

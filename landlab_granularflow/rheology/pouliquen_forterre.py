@@ -119,25 +119,25 @@ class PouliquenForterre(BasalFriction, name="pouliquen_forterre"):
         # Without a start law the kernel is told so and never reads tan3.
         self._tan3 = self._tan1 if start is None else tangent(start)
 
-    def friction_factor(self, speed, normal_load, thickness, dt, factor, segments):
-        self._check_maps(speed.size)
+    def friction_factor(self, inputs, dt, factor):
+        self._check_maps(factor.size)
         values = self._values
         _pouliquen_kernel(
-            speed, normal_load, thickness, dt, self._tan1, self._rise, self._tan3,
-            values["zeta3"] is not None, values["beta"], values["characteristic_length"],
-            values["gamma"], factor, segments,
+            inputs.speed, inputs.normal_load, inputs.normal_thickness, dt, self._tan1,
+            self._rise, self._tan3, values["zeta3"] is not None, values["beta"],
+            values["characteristic_length"], values["gamma"], factor, inputs.segments,
         )  # fmt: skip
 
     #: ``mu_start`` depends on the thickness.
     static_friction_varies = True
 
-    def static_friction(self, thickness, cosine, out, segments):
+    def static_friction(self, inputs, out):
         """``mu_start(h)`` (``mu_stop(h)`` without a start law), ``h = c H``."""
         self._check_maps(out.size)
         _pouliquen_static_kernel(
-            thickness, cosine, self._tan1, self._rise, self._tan3,
+            inputs.thickness, inputs.cosine, self._tan1, self._rise, self._tan3,
             self._values["zeta3"] is not None, self._values["characteristic_length"], out,
-            segments,
+            inputs.segments,
         )  # fmt: skip
 
     def stopping_thickness(self, slope):

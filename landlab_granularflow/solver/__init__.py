@@ -11,6 +11,7 @@ from ._kernels import LOOPED
 from ._kernels import OPEN
 from ._kernels import WALL
 from .instability import NumericalInstabilityError
+from .law_inputs import LawInputs
 from .peaks import HazardPeaks
 from .scheme import FiniteVolumeSolver
 
@@ -21,6 +22,7 @@ __all__ = [
     "WALL",
     "FiniteVolumeSolver",
     "HazardPeaks",
+    "LawInputs",
     "NumericalInstabilityError",
     "kernels",
 ]

@@ -31,6 +31,8 @@ flags and the static friction coefficients of the basal law that the test
 reads, and repeats the passes until the flags settle.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
 from . import _kernels as kernels
@@ -126,18 +128,19 @@ class RestTest:
             if count == last or count == 0:
                 break
 
-    def update_static_friction(self, basal_friction, thickness, cosine, segments, looped):
-        """The basal law's static friction coefficients for ``thickness`` (vertical, m).
+    def update_static_friction(self, basal_friction, inputs, looped):
+        """The basal law's static friction coefficients for a stage's :class:`.LawInputs`.
 
         Laws whose coefficients do not depend on the thickness are asked
-        once, for every node; the others before every sweep, for the region.
-        Does nothing while the coefficients are known.
+        once, for every node; the others before every sweep, for the region
+        of ``inputs``. Does nothing while the coefficients are known.
         """
         if self._static_friction_known:
             return
         varies = basal_friction.static_friction_varies
-        segments = segments if varies else every_node(self._static_friction.size)
-        basal_friction.static_friction(thickness, cosine, self._static_friction, segments)
+        if not varies:
+            inputs = replace(inputs, segments=every_node(self._static_friction.size))
+        basal_friction.static_friction(inputs, self._static_friction)
         if looped[0].size:
             kernels.fill_looped(*looped, self._static_friction)
         self._static_friction_known = not varies

@@ -60,6 +60,7 @@ from .geometry import driving_acceleration
 from .geometry import outflow_cells
 from .geometry import sweep_terrain
 from .instability import instability_error
+from .law_inputs import LawInputs
 from .layout import looped_partners
 from .layout import node_table
 from .region import ActiveRegion
@@ -216,7 +217,7 @@ class FiniteVolumeSolver:
             self._rest.forget_static_friction()
         self.terrain = terrain
         # Basal pressure per unit bulk density and vertical thickness, for
-        # closures that need the pressure (EarthPressure.needs_thickness).
+        # closures that read the pressure (LawInputs.pressure_gravity).
         self._pressure_gravity = np.ascontiguousarray(
             terrain.rows[kernels.NORMAL_GRAVITY] * terrain.cosine, dtype=self._dtype
         )
@@ -454,7 +455,9 @@ class FiniteVolumeSolver:
             self.v, self._kind, self.film_thickness, self._kx, self._ky,
             self._moved_coefficients,
         )  # fmt: skip
-        self.earth_pressure.evolve(self._gradients, dt, self._kx, self._ky, self.segments)
+        self.earth_pressure.evolve(
+            self._law_inputs(self.thickness, self._gradients), dt, self._kx, self._ky
+        )
 
     def _combine(self, keep, old, out):
         """SSP-RK2 combination of ``old`` and the prediction into ``out``.
@@ -479,20 +482,15 @@ class FiniteVolumeSolver:
         Then the looped boundary nodes, if any, take their copies of the
         state, its velocities and coefficients.
         """
-        thickness = state[0]
+        gradients = None
         if self.earth_pressure.needs_velocity_gradients:
+            gradients = self._gradients
             kernels.velocity_gradients(
-                self.segments, self._n_cols, self._dx, self._dy, thickness, self.u, self.v,
+                self.segments, self._n_cols, self._dx, self._dy, state[0], self.u, self.v,
                 self._kind, self.film_thickness, self.earth_pressure.needs_shear_rates,
-                self._gradients,
+                gradients,
             )  # fmt: skip
-        if self.earth_pressure.needs_thickness:
-            self.earth_pressure.coefficients(
-                self._gradients, self._kx, self._ky, self.segments, thickness,
-                self._pressure_gravity,
-            )  # fmt: skip
-        else:
-            self.earth_pressure.coefficients(self._gradients, self._kx, self._ky, self.segments)
+        self.earth_pressure.coefficients(self._law_inputs(state[0], gradients), self._kx, self._ky)
         if self._ghosts.size:
             for values in (*state, self.u, self.v, self._kx, self._ky):
                 kernels.fill_looped(self._ghosts, self._partners, values)
@@ -518,9 +516,7 @@ class FiniteVolumeSolver:
     def _mark_static(self, state, fresh):
         """Flag the cells of ``state`` that friction holds at rest (see :meth:`.RestTest.mark`)."""
         looped = (self._ghosts, self._partners)
-        self._rest.update_static_friction(
-            self.basal_friction, state[0], self.terrain.cosine, self.segments, looped
-        )
+        self._rest.update_static_friction(self.basal_friction, self._law_inputs(state[0]), looped)
         self._rest.mark(
             self.segments, (self._n_cols, self._dx, self._dy),
             (state[0], self.u, self.v, self._kx, self._ky), (self._kind, *self._terrain_arrays),
@@ -583,8 +579,16 @@ class FiniteVolumeSolver:
         overshot = kernels.predict(
             self.segments, dt, *state, self._kind, self._terrain_arrays[0], self._prediction
         )
-        self.basal_friction.friction_factor(
-            self._speed, self._normal_load, self._normal_thickness, dt, self._factor,
-            self.segments,
-        )
+        self.basal_friction.friction_factor(self._law_inputs(state[0]), dt, self._factor)
         return overshot
+
+    def _law_inputs(self, thickness, gradients=None):
+        """What the laws read of a stage of ``thickness`` (see :class:`.LawInputs`).
+
+        The predicted speed, load and bed-normal thickness are those of the
+        last prediction; ``gradients`` are given where they were computed.
+        """
+        return LawInputs(
+            self.segments, thickness, self.terrain.cosine, self._pressure_gravity, gradients,
+            self._speed, self._normal_load, self._normal_thickness,
+        )  # fmt: skip

@@ -10,6 +10,7 @@ import pytest
 
 from landlab_granularflow.rheology import BasalFriction
 from landlab_granularflow.rheology import Coulomb
+from landlab_granularflow.rheology import LawInputs
 from landlab_granularflow.rheology import MuIFriction
 from landlab_granularflow.rheology import PouliquenForterre
 from landlab_granularflow.rheology import Voellmy
@@ -22,14 +23,19 @@ DT = 0.01
 TAN1, TAN2 = np.tan(np.radians([20.9, 32.76]))
 
 
+def inputs(speed, load, thickness, segments=None):
+    """What the solver hands a basal law, for the given predicted arrays."""
+    segments = every_node(speed.size) if segments is None else segments
+    return LawInputs(segments, speed=speed, normal_load=load, normal_thickness=thickness)
+
+
 def new_speeds(law, speed, load, thickness, dt=DT):
     """Speeds after one friction step: ``factor * |U*|`` at every node."""
     speed, load, thickness = np.broadcast_arrays(
         *(np.atleast_1d(np.asarray(a, dtype=float)) for a in (speed, load, thickness))
     )
     factor = np.full(speed.size, np.nan)
-    law.friction_factor(speed.copy(), load.copy(), thickness.copy(), dt, factor,
-                        every_node(speed.size))  # fmt: skip
+    law.friction_factor(inputs(speed.copy(), load.copy(), thickness.copy()), dt, factor)
     return factor * speed
 
 
@@ -357,7 +363,7 @@ def test_factor_in_unit_interval_and_never_reverses(name):
     load = rng.uniform(0.0, 12.0, n)
     thickness = 10.0 ** rng.uniform(-9.0, 0.5, n)
     factor = np.full(n, np.nan)
-    LAWS[name].friction_factor(speed, load, thickness, 0.05, factor, every_node(n))
+    LAWS[name].friction_factor(inputs(speed, load, thickness), 0.05, factor)
     assert np.all((factor >= 0.0) & (factor <= 1.0))
     assert np.all(factor[:10] == 0.0)
 
@@ -370,7 +376,7 @@ def test_only_the_segments_are_written_and_float32_works(name):
     load = np.full(n, 9.0, dtype=np.float32)
     thickness = np.full(n, 0.01, dtype=np.float32)
     segments = np.array([[2, 5], [8, 10]])
-    LAWS[name].friction_factor(speed, load, thickness, 0.01, factor, segments)
+    LAWS[name].friction_factor(inputs(speed, load, thickness, segments), 0.01, factor)
     inside = np.zeros(n, dtype=bool)
     inside[2:5] = inside[8:10] = True
     assert np.all(factor[~inside] == -1.0)

@@ -5,6 +5,7 @@ import pytest
 
 from landlab_granularflow import Hydraulic
 from landlab_granularflow import SavageHutter
+from landlab_granularflow.rheology import LawInputs
 from landlab_granularflow.rheology import savage_hutter_coefficients
 from landlab_granularflow.solver.region import every_node
 
@@ -50,7 +51,7 @@ def gradients(dudx=0.0, dvdy=0.0):
 
 def evaluate(closure, g):
     kx, ky = np.empty(1), np.empty(1)
-    closure.coefficients(g, kx, ky, every_node(1))
+    closure.coefficients(LawInputs(every_node(1), gradients=g), kx, ky)
     return float(kx[0]), float(ky[0])
 
 
@@ -99,7 +100,7 @@ def test_friction_map_gives_a_map_of_k():
     g = np.zeros((4, 2))
     g[0] = 1.0
     kx, ky = np.empty(2), np.empty(2)
-    sh.coefficients(g, kx, ky, every_node(2))
+    sh.coefficients(LawInputs(every_node(2), gradients=g), kx, ky)
     s = np.sin(np.radians(35.0))
     np.testing.assert_allclose(kx, [(1 - s) / (1 + s), 0.70524], atol=1e-5)
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from landlab_granularflow.rheology import Hungr
+from landlab_granularflow.rheology import LawInputs
 from landlab_granularflow.rheology import savage_hutter_coefficients
 from landlab_granularflow.solver.region import every_node
 
@@ -14,7 +15,7 @@ def strain(law, k, compression, steps, total_strain):
     gradients[0] = -np.sign(compression)  # du/dx < 0 compresses
     kx, ky = np.full(1, k), np.full(1, k)
     for _ in range(steps):
-        law.evolve(gradients, abs(total_strain) / steps, kx, ky, every_node(1))
+        law.evolve(LawInputs(every_node(1), gradients=gradients), abs(total_strain) / steps, kx, ky)
     return float(kx[0]), float(ky[0])
 
 

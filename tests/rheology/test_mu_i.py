@@ -5,6 +5,7 @@ import pytest
 from landlab import RasterModelGrid
 
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.rheology import LawInputs
 from landlab_granularflow.rheology import MuI
 from landlab_granularflow.rheology.mu_i import POSITIVITY_BOUND
 from landlab_granularflow.rheology.mu_i import mu_i_coefficient_range
@@ -29,7 +30,10 @@ def gradients(dudx=0.0, dvdy=0.0, shear=0.0):
 
 def evaluate(closure, g, *pressure):
     kx, ky = np.empty(g.shape[1]), np.empty(g.shape[1])
-    closure.coefficients(g, kx, ky, every_node(g.shape[1]), *pressure)
+    thickness, pressure_gravity = pressure if pressure else (None, None)
+    inputs = LawInputs(every_node(g.shape[1]), thickness=thickness,
+                       pressure_gravity=pressure_gravity, gradients=g)  # fmt: skip
+    closure.coefficients(inputs, kx, ky)
     return kx, ky
 
 
@@ -207,7 +211,7 @@ def test_friction_limits():
 def test_only_the_segments_are_filled():
     g = gradients(np.linspace(-1.0, 1.0, 6))
     kx, ky = np.full(6, -7.0), np.full(6, -7.0)
-    MuI().coefficients(g, kx, ky, np.array([[1, 3], [4, 5]]))
+    MuI().coefficients(LawInputs(np.array([[1, 3], [4, 5]]), gradients=g), kx, ky)
     assert np.all(kx[[0, 3, 5]] == -7.0) and np.all(ky[[0, 3, 5]] == -7.0)
     assert np.all(kx[[1, 2, 4]] > 0.0)
 
@@ -215,7 +219,7 @@ def test_only_the_segments_are_filled():
 def test_single_precision_storage():
     g = gradients(np.array([0.3, -0.3]), np.array([0.1, 0.0]), np.array([0.2, 0.0]))
     kx, ky = np.empty(2, dtype=np.float32), np.empty(2, dtype=np.float32)
-    MuI().coefficients(g.astype(np.float32), kx, ky, every_node(2))
+    MuI().coefficients(LawInputs(every_node(2), gradients=g.astype(np.float32)), kx, ky)
     reference = evaluate(MuI(), g)
     np.testing.assert_allclose(kx, reference[0], rtol=1e-6)
     np.testing.assert_allclose(ky, reference[1], rtol=1e-6)

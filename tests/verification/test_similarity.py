@@ -29,7 +29,7 @@ class ConstantK(EarthPressure):
     def __init__(self, k):
         self.k = k
 
-    def coefficients(self, gradients, kx, ky, segments):
+    def coefficients(self, inputs, kx, ky):
         kx.fill(self.k)
         ky.fill(self.k)
 
