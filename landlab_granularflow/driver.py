@@ -17,7 +17,7 @@ it. Once the clock is within a factor of two of ``t`` the difference
 ends short is followed by a second, tiny one that lands on ``t``. A first
 step whose sum would pass ``t`` is made one ulp shorter, to end short of
 it. Output times computed as ``t0 + k * interval`` therefore stay free of
-the drift that summing steps would bring.
+the drift that summing steps would bring; :func:`output_times` makes them.
 
 Examples
 --------
@@ -90,6 +90,72 @@ def advance(flow, times, *, callback=None, stop_at_rest=True):
         if callback is not None:
             callback()
     return flow.elapsed_time
+
+
+def output_times(end, interval, *, start=0.0, now=None, first=1):
+    """The times a run to ``end`` stops at: its output times, then ``end``.
+
+    The output times ``start + k * interval``, ``k >= first``, that come
+    after ``now`` and not after ``end``, then ``end`` itself unless it is
+    one of them. Each is computed from ``k``, not summed. An ``end`` within
+    1e-9 intervals of an output time is moved onto it (see
+    :func:`snapped_end`), so that an end of 0.3 s with an interval of
+    0.1 s is the output time ``3 * 0.1``.
+
+    Parameters
+    ----------
+    end : float
+        Simulated time at which the run ends, s.
+    interval : float or None
+        Output interval, s; None: no output time before the end.
+    start : float, optional
+        Time of output time 0, s.
+    now : float, optional
+        The component's time, s (default ``start``): no time at or before
+        it is returned.
+    first : int, optional
+        Index ``k`` of the first output time that may be returned.
+
+    Returns
+    -------
+    list of float
+        Increasing times, s, for :func:`advance`.
+
+    Examples
+    --------
+    >>> output_times(0.3, 0.1), output_times(0.25, 0.1)
+    ([0.1, 0.2, 0.30000000000000004], [0.1, 0.2, 0.25])
+    >>> output_times(0.25, None), output_times(1.0, 0.5, start=2.0, now=2.5)
+    ([0.25], [])
+    """
+    now = start if now is None else now
+    end = snapped_end(end, interval, start)
+    times = []
+    k = first
+    while interval is not None and start + k * interval <= end:
+        time = start + k * interval
+        if time > now:
+            times.append(time)
+        k += 1
+    if end > now and times[-1:] != [end]:
+        times.append(end)
+    return times
+
+
+def snapped_end(end, interval, start=0.0):
+    """``end``, moved onto the output time ``start + k * interval`` within 1e-9 intervals of it.
+
+    ``end`` itself if no output time is that close, or ``interval`` is None.
+
+    Examples
+    --------
+    >>> snapped_end(0.3, 0.1), snapped_end(0.3000001, 0.1)
+    (0.30000000000000004, 0.3000001)
+    """
+    if interval is None:
+        return end
+    nearest = start + round((end - start) / interval) * interval
+    return nearest if abs(nearest - end) <= 1e-9 * interval else end
 
 
 def _checked_times(times, now):

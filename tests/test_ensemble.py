@@ -250,8 +250,12 @@ def test_every_quantity_a_law_declares_can_vary(demo):
 # -- running ---------------------------------------------------------------------
 
 
-def test_a_member_is_the_run_of_its_configuration(config_file, tmp_path):
+@pytest.mark.parametrize("duration, interval", [(4.0, 2.0), (0.3, 0.1)])
+def test_a_member_is_the_run_of_its_configuration(config_file, tmp_path, duration, interval):
+    # 0.3 s is not a multiple of 0.1 s in floating point: both step to the
+    # output time 3 * 0.1 that the end is snapped onto.
     base = ens.load_ensemble(config_file).ensemble.base
+    base = dataclasses.replace(base, duration=duration, output_interval=interval)
     member = ens.Ensemble(base, members=[{"release_thickness": 2.0}]).members[0]
     result = ens.run_member(member)
     summary = runner.run(member.config, tmp_path / "run")

@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import runner
 from ..driver import advance
+from ..driver import output_times
 from ..io.schema import HAZARD_VARIABLES
 from .dataset import SUMMARY_VARIABLES
 from .dataset import base_dataset
@@ -109,11 +110,8 @@ def _scale_release(grid, released, member):
 
 def _advance(flow, config):
     """Step the flow through the run as :func:`runner.run` does, recording nothing."""
-    duration, interval = config.duration, config.output_interval
-    # The output times k * interval before the end, then the end itself.
-    count = math.ceil(duration / interval) + 1
-    times = [k * interval for k in range(1, count + 1) if k * interval < duration]
-    advance(flow, [*times, duration], stop_at_rest=config.stop_at_rest)
+    times = output_times(config.duration, config.output_interval)
+    advance(flow, times, stop_at_rest=config.stop_at_rest)
 
 
 def _plain_summary(summary):

@@ -47,6 +47,8 @@ import xarray as xr
 
 from ..component import ShallowGranularFlow
 from ..driver import advance
+from ..driver import output_times
+from ..driver import snapped_end
 from .files import empty_grid
 from .files import read_run
 from .files import replace_atomically
@@ -294,11 +296,10 @@ class Recorder:
     def stops(self, end):
         """The times a run from now to ``end`` stops at: its output times, then ``end``.
 
-        The regular output times after the component's time up to ``end``,
-        and ``end`` itself unless it is one of them. An ``end`` within 1e-9
-        intervals of an output time is moved onto it (so that an end of
-        ``0.3`` s with an interval of 0.1 s is the output time ``3 * 0.1``).
-        Times not after the component's are left out.
+        The recorder's output times after the component's time up to
+        ``end``, and ``end`` itself unless it is one of them (see
+        :func:`~landlab_granularflow.driver.output_times`, which also moves
+        an ``end`` within 1e-9 intervals of an output time onto it).
 
         Parameters
         ----------
@@ -321,18 +322,9 @@ class Recorder:
         >>> recorder.stops(0.3), recorder.stops(0.25)
         ([0.1, 0.2, 0.30000000000000004], [0.1, 0.2, 0.25])
         """
-        now = self._flow.elapsed_time
-        end = self._snapped(end)
-        times = []
-        k = self._next
-        while self._interval is not None and self._start + k * self._interval <= end:
-            time = self._start + k * self._interval
-            if time > now:
-                times.append(time)
-            k += 1
-        if end > now and times[-1:] != [end]:
-            times.append(end)
-        return times
+        return output_times(
+            end, self._interval, start=self._start, now=self._flow.elapsed_time, first=self._next
+        )
 
     def run(self, duration, *, sample_end=False):
         """Advance the component by ``duration`` s, recording every output time.
@@ -358,7 +350,7 @@ class Recorder:
             )
         self._skip_passed_outputs()
         self.record_if_due()
-        end = self._snapped(self._flow.elapsed_time + duration)
+        end = snapped_end(self._flow.elapsed_time + duration, self._interval, self._start)
         advance(self._flow, self.stops(end), callback=self.record_if_due, stop_at_rest=False)
         if self._times[-1] < end and (sample_end or self._interval is None):
             self._sample()
@@ -491,13 +483,6 @@ class Recorder:
                 f"(it was advanced outside the recorder to {now!r} s); they are skipped",
                 stacklevel=3,
             )
-
-    def _snapped(self, end):
-        """``end``, moved onto the output time within 1e-9 intervals of it, if any."""
-        if self._interval is None:
-            return end
-        nearest = self._start + round((end - self._start) / self._interval) * self._interval
-        return nearest if abs(nearest - end) <= 1e-9 * self._interval else end
 
     def _global_attrs(self):
         return global_attributes(
