@@ -82,7 +82,7 @@ def test_region_follows_the_flow_and_holds_all_material():
     grid, flow = slope_case(active_region=True)
     interior = (grid.shape[0] - 2) * (grid.shape[1] - 2)
     flow.run_one_step(0.1)
-    solver = flow._solver
+    solver = flow._link.solver
     assert solver.active_node_count < 0.5 * interior  # the release and its halo
     sizes = []
     for _ in range(10):
@@ -127,7 +127,7 @@ def test_fields_as_written_are_not_read_again(looped):
     grid.at_node["granular_flow__x_velocity"] = np.where(depth > 0.0, 2.0, 0.0)
     flow = ShallowGranularFlow(grid, rheology="hydraulic", basal_friction_angle=5.0)
     flow.run_one_step(1.0)
-    solver = flow._solver
+    solver = flow._link.solver
     loads = []
     set_state = solver.set_state
     solver.set_state = lambda *state: (loads.append(flow.elapsed_time), set_state(*state))
