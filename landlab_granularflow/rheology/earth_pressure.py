@@ -240,7 +240,15 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
         by the sign of ``du/dx`` and ``K_y`` from Eq. (2b) by the sign of
         ``dv/dy``; depends on the grid axes.
     strain_rate_scale : float, optional
-        Width of the regularised switch, 1/s.
+        Width of the regularised switch, 1/s. The default, 1e-4 1/s, is
+        several hundred times below the strain rates of field flows (0.06
+        1/s for 30 m/s over 1 km) and of the spreading parabolic cap (0.1
+        1/s). A wider switch gives intermediate ``K`` to the nearly rigid
+        rear of a sliding mass, whose numerical strain rate is of order
+        1e-3 1/s: with 1e-3 the cap of Savage & Hutter (1989) was 1 % too
+        low at dx = 0.1 m and 3 % at dx = 0.05 m (it did not converge);
+        with 1e-4 it converges at first order, as with a constant ``K``
+        (``tests/verification/test_similarity.py``).
     rest_coefficient : float, optional
         ``K_rest``; default the mean of the active and passive ``K_x``.
 
@@ -269,7 +277,7 @@ class SavageHutter(EarthPressure, name="savage_hutter"):
         *FRICTION_ANGLES,
         Parameter("switch", None, "divergence", one_of(*_SWITCHES),
                   "Active/passive switch"),
-        Parameter("strain_rate_scale", "s-1", 1e-3, positive,
+        Parameter("strain_rate_scale", "s-1", 1e-4, positive,
                   "Width of the regularised switch"),
         Parameter("rest_coefficient", "1", None, optional(positive),
                   "Earth-pressure coefficient at rest"),

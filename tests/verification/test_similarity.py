@@ -100,14 +100,25 @@ def test_cap_savage_hutter():
     ):
         x_c, ref_length, ref_height = CASE_A[t]
         assert centre == pytest.approx(x_c, rel=5e-4, abs=0.01)
-        # The thin tips are compressed by numerical diffusion and turn passive,
-        # which lengthens the second-moment L by up to 2 %; the height of the
-        # cap is accurate to 1.1 % at this spacing (at 8 s: -1.01 %). It does
-        # not converge: at dx = 0.05 it is -3.1 % at 8 s, because the sharp
-        # switch turns single cells of the slowly spreading bulk passive, and
-        # a passive cell's larger pressure force compresses the cell ahead.
-        assert height == pytest.approx(ref_height, rel=0.011)
-        assert length == pytest.approx(ref_length, rel=0.02)
+        # At 8 s: height +0.50 %, length -0.59 %, as with K fixed at K_act.
+        # The thin front is compressed by numerical diffusion and turns
+        # passive over its last metre; that costs the bulk nothing.
+        assert height == pytest.approx(ref_height, rel=0.01)
+        assert length == pytest.approx(ref_length, rel=0.01)
+
+
+def test_cap_savage_hutter_converges():
+    """The switch keeps the bulk active at every spacing: the errors of Case A at 5 s
+    fall with dx (height +0.37, +0.19, +0.09 %)."""
+    sh = SavageHutter(internal_friction_angle=35.0, basal_friction_angle=25.0)
+    errors = []
+    for dx in (0.2, 0.1, 0.05):
+        ((centre, length, height),) = cap_run(sh, dx, [5.0])
+        assert centre == pytest.approx(23.4949, rel=5e-4)
+        errors.append((abs(height / 0.75724 - 1.0), abs(length / 26.4118 - 1.0)))
+    assert errors[-1][0] < 0.002 and errors[-1][1] < 0.003
+    assert errors[0][0] > errors[1][0] > errors[2][0]
+    assert errors[0][1] > errors[1][1] > errors[2][1]
 
 
 def test_cap_frictionless_spreading_case_b():
