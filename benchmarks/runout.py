@@ -40,8 +40,9 @@ def build_case(rheology="savage_hutter"):
     y_mid = 0.5 * (SHAPE[0] - 1) * SPACING
     release = (np.abs(x - 150.0) < 77.5) & (np.abs(y - y_mid) < 77.5)
     depth[release & (grid.status_at_node == 0)] = 2.0
-    flow = ShallowGranularFlow(grid, rheology=rheology, basal_friction_angle=20.0,
-                               internal_friction_angle=30.0)
+    # Only a closure with an internal friction angle takes one.
+    internal = {} if rheology == "hydraulic" else {"internal_friction_angle": 30.0}
+    flow = ShallowGranularFlow(grid, rheology=rheology, basal_friction_angle=20.0, **internal)
     return grid, flow
 
 
