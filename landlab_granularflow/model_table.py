@@ -63,6 +63,12 @@ def build_component_keywords(model, *, where="the configuration"):
     numerics = NumericalOptions.defaults()
     keywords, options = {}, {}
     for name, value in model.items():
+        if name == "entrainment":
+            # The law needs the erodible layer too: they go together in a table.
+            raise ConfigError(
+                f"{where}: [model] entrainment belongs in an [entrainment] table, with its "
+                "parameters and the erodible layer (law = ..., soil_depth = ...)"
+            )
         if isinstance(value, dict) and name in _rheology.LAWS:
             keywords[name] = _instance(value, _rheology.LAWS[name], name, where)
             continue

@@ -23,6 +23,7 @@ from .solver import WALL
 from .solver import FiniteVolumeSolver
 from .solver import NumericalInstabilityError
 from .solver.region import every_node
+from .solver.split import OperatorSplitSolver
 
 #: Default film thickness as a fraction of the thickest release (m per m).
 FILM_FRACTION = 5e-4
@@ -52,6 +53,11 @@ class SolverLink:
         Curvature adds to the normal stress that feeds friction.
     options : NumericalOptions
         The numerical options.
+    erosion : BedErosion, optional
+        Bed entrainment: the solver calls it after every step (an
+        :class:`~landlab_granularflow.solver.split.OperatorSplitSolver`), and
+        the geometry follows the eroded bed after every :meth:`advance`.
+        None (default): a plain solver, and the bed stays as it is.
 
     Attributes
     ----------
@@ -64,7 +70,7 @@ class SolverLink:
 
     def __init__(
         self, grid, earth_pressure, basal, *, gravity, reference_slope, centripetal_friction,
-        options,
+        options, erosion=None,
     ):  # fmt: skip
         self._grid = grid
         self._earth_pressure = earth_pressure
@@ -73,6 +79,7 @@ class SolverLink:
         self._reference_slope = reference_slope
         self._centripetal = centripetal_friction
         self._options = options
+        self._erosion = erosion
         self._well_balanced = options.hydrostatic_reconstruction
         self.film_thickness = options.film_thickness
         self.solver = None
@@ -92,18 +99,45 @@ class SolverLink:
             If the run breaks down; the message says where, and the fields
             keep the state at ``time``.
         """
+        if self._erosion is not None:
+            self._erosion.begin()
         try:
-            return self.solver.advance(dt, start_time=time, peaks=peaks)
+            steps, outflow, last = self.solver.advance(dt, start_time=time, peaks=peaks)
         except NumericalInstabilityError as error:
             # The fields still hold the state at the start of the call; the
             # next call starts from them, not from the broken solver state.
             self._synced = False
+            if self._erosion is not None:
+                # And from the bed of that time, in the geometry too.
+                self._erosion.undo()
+                self._geometry_key = None
             x, y = self._grid.x_of_node[error.node], self._grid.y_of_node[error.node]
             raise NumericalInstabilityError(
                 f"{error} (x = {x:g} m, y = {y:g} m); the fields keep the state at t = {time:g} s",
                 error.time,
                 error.node,
             ) from None
+        if self._erosion is not None and self._erosion.changed:
+            self._follow_bed(last)
+        return steps, outflow, last
+
+    def _follow_bed(self, last_step):
+        """Rebuild the geometry from the eroded DEM, keeping the solver's state exactly.
+
+        The vertical thickness is what mass conservation keeps: read back
+        through the bed-normal depth field with the new cosines, it would
+        change wherever the slope did.
+        """
+        solver = self.solver
+        state, came_to_rest = solver.checkpoint(), solver.came_to_rest
+        kind = _terrain.node_kinds(self._grid)
+        solver.set_geometry(kind, self._build_terrain(kind))
+        solver.restore(state, last_step, came_to_rest=came_to_rest)
+        z = self._grid.at_node["topographic__elevation"]
+        self._geometry_key = (self._grid.bc_set_code, z.copy())
+        self._relief = self._drop_height(kind)
+        self._store_everything = True
+        self._erosion.changed = False
 
     def restore(self, state, last_step, came_to_rest, film_thickness):
         """Bring the solver back to a checkpoint of its state and write it into the fields.
@@ -153,7 +187,9 @@ class SolverLink:
             )  # fmt: skip
             terrain = self._build_terrain(kind)
             if self.solver is None:
-                self.solver = FiniteVolumeSolver(
+                # With entrainment, a solver that calls it after every step.
+                split = {} if self._erosion is None else {"after_step": self._erosion}
+                self.solver = (OperatorSplitSolver if split else FiniteVolumeSolver)(
                     kind,
                     (grid.dx, grid.dy),
                     terrain,
@@ -166,6 +202,7 @@ class SolverLink:
                     centripetal_friction=self._centripetal,
                     active_region=self._options.active_region,
                     dtype=np.dtype(self._options.dtype),
+                    **split,
                 )
             else:
                 self.solver.set_geometry(kind, terrain)
