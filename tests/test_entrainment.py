@@ -15,6 +15,7 @@ from landlab_granularflow import McDougallHungr
 from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import Recorder
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow import dataset_to_grid
 from landlab_granularflow import read_run
 from landlab_granularflow import runner
 from landlab_granularflow.bed_erosion import ERODED_FIELD
@@ -348,6 +349,7 @@ def test_a_recorded_run_keeps_the_eroded_depth_and_the_law(tmp_path):
         grid, basal_friction_angle=15.0, entrainment="shear_stress", bed_density=1800.0,
         **LAWS["shear_stress"],
     )  # fmt: skip
+    z0 = grid.at_node["topographic__elevation"].copy()
     recorder = Recorder(flow, interval=0.5, fields=[*STATE_FIELDS, ERODED_FIELD])
     recorder.run(1.5)
     recorder.to_netcdf(tmp_path / "run.nc")
@@ -356,13 +358,52 @@ def test_a_recorded_run_keeps_the_eroded_depth_and_the_law(tmp_path):
     np.testing.assert_array_equal(ds["final_erosion"].values, eroded)
     np.testing.assert_array_equal(ds["eroded_depth"].values[-1], eroded)  # the last frame
     assert ds["final_erosion"].attrs["units"] == "m"
-    np.testing.assert_array_equal(
-        ds["elevation"].values, grid.at_node["topographic__elevation"].reshape(grid.shape)
-    )
+    # The elevation map is the bed at the start of the recording.
+    np.testing.assert_array_equal(ds["elevation"].values, z0.reshape(grid.shape))
     assert ds.attrs["parameter_entrainment"] == "shear_stress"
     assert ds.attrs["parameter_entrainment_erosion_energy"] == 200.0
     assert ds.attrs["parameter_entrainment_bed_density"] == 1800.0
     assert "entrainment_critical_shear_stress: Pa" in ds.attrs["attribute_units"]
+
+
+def test_the_streamed_file_holds_the_volumes_and_the_erosion_at_every_frame(tmp_path):
+    grid = closed_slope()
+    grid.status_at_node[grid.nodes_at_right_edge] = NodeStatus.FIXED_VALUE  # open down-slope
+    z0 = grid.at_node["topographic__elevation"].reshape(grid.shape).copy()
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=10.0, entrainment="hungr", growth_rate=0.02,
+        bed_density=1600.0,
+    )  # fmt: skip
+    released, path = flow.total_volume, tmp_path / "run.nc"
+    with Recorder(flow, interval=0.5, fields=[*STATE_FIELDS, ERODED_FIELD], path=path) as rec:
+        rec.run(2.0)
+        early = read_run(path)  # as a run killed now leaves it
+        eroded_then = grid.at_node[ERODED_FIELD].copy()
+        rec.run(3.0)
+    ds = read_run(path)
+    volume, outflow, entrained = (
+        ds[name].values for name in ("volume", "outflow_volume", "entrained_volume")
+    )
+    assert entrained[-1] == flow.entrained_volume == ds.attrs["entrained_volume"]
+    assert outflow[-1] == flow.volume_outflow and volume[-1] == flow.total_volume
+    assert entrained[0] == outflow[0] == 0.0 and volume[0] == released
+    # Both grow: the bed adds a fifth of the release or more, and some leaves.
+    assert entrained[-1] > 0.2 * released and outflow[-1] > 0.05 * released
+    assert np.all(np.diff(entrained) > 0.0) and np.all(np.diff(outflow) >= 0.0)
+    # released + entrained - outflow = on the grid, at every frame.
+    np.testing.assert_allclose(volume, released + entrained - outflow, rtol=1e-12, atol=0.0)
+    for name in ("volume", "outflow_volume", "entrained_volume"):
+        assert ds[name].dims == ("time",) and ds[name].attrs["units"] == "m3", name
+        np.testing.assert_array_equal(early[name].values, ds[name].values[:5], err_msg=name)
+    # The eroded depth at every frame; the elevation map stays the bed at the start.
+    frames = ds["eroded_depth"].values
+    np.testing.assert_array_equal(frames[4], eroded_then.reshape(grid.shape))
+    np.testing.assert_array_equal(frames[-1], ds["final_erosion"].values)
+    assert np.all(np.diff(frames, axis=0) >= 0.0) and frames[0].max() == 0.0
+    np.testing.assert_array_equal(ds["elevation"].values, z0)
+    np.testing.assert_array_equal(early["elevation"].values, z0)
+    # A grid rebuilt at a frame has that frame's erosion, not the final map.
+    np.testing.assert_array_equal(dataset_to_grid(ds, 4).at_node[ERODED_FIELD], eroded_then)
 
 
 def test_run_files_refuse_entrainment_by_name():

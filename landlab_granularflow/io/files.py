@@ -105,8 +105,11 @@ def dataset_to_grid(ds, time=-1):
         With the node statuses, the CRS (where the dataset has one, see
         :mod:`~landlab_granularflow.io.georeference`) and at-node
         fields for every variable with a ``landlab_field`` attribute: the
-        recorded fields at that frame, the topography and the hazard maps
-        (which are those of the end of the run, whatever the frame).
+        recorded fields at that frame, the topography (at the start of the
+        recording) and the hazard maps and ``final_erosion`` (which are
+        those of the end of the run, whatever the frame). A field recorded
+        at every frame takes its value at the frame, not the map's
+        (``granular_flow__eroded_depth``).
 
     Examples
     --------
@@ -129,7 +132,9 @@ def dataset_to_grid(ds, time=-1):
     index = frame_index(ds, time)
     if "node_status" in ds:
         grid.status_at_node = ds["node_status"].transpose("y", "x").values.ravel().astype(np.uint8)
-    for variable in ds.data_vars.values():
+    # The maps first, so that a field recorded at every frame has the frame's values.
+    variables = sorted(ds.data_vars.values(), key=lambda variable: "time" in variable.dims)
+    for variable in variables:
         field = variable.attrs.get("landlab_field")
         if field is None:
             continue

@@ -65,7 +65,9 @@ from .schema import is_geographic
 from .schema import map_variables
 from .schema import parameter_attributes
 from .schema import parameter_variables
+from .schema import series_variables
 from .schema import variable_name
+from .schema import volume_budget
 
 #: Fields recorded by default.
 DEFAULT_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
@@ -151,6 +153,8 @@ class Recorder:
         self._configure(flow, interval, fields, crs, path)
         self._start = flow.elapsed_time
         self._released = flow.total_volume
+        grid = flow.grid
+        self._elevation = grid.at_node[ELEVATION_FIELD].reshape(grid.shape).copy()
         self._sample()
 
     def _configure(self, flow, interval, fields, crs, path):
@@ -168,6 +172,7 @@ class Recorder:
         self._next = 1  # index k of the next output time t0 + k * interval
         self._times = []
         self._frames = {field: [] for field in self._fields}
+        self._series = {name: [] for name in volume_budget(flow)}
 
     @classmethod
     def resume(cls, flow, path):
@@ -217,8 +222,11 @@ class Recorder:
         recorder._start = float(ds.attrs["recording_start_time"])
         recorder._released = float(ds.attrs["released_volume"])
         recorder._times = times[kept].tolist()
+        recorder._elevation = ds["elevation"].values.copy()
         for field in fields:
             recorder._frames[field] = list(ds[variable_name(field)].values[kept])
+        for name in recorder._series:
+            recorder._series[name] = ds[name].values[kept].tolist()
         recorder._move_schedule_past(recorder._times[-1])
         missing = recorder.next_output_time()
         if missing is not None and missing < flow.elapsed_time:
@@ -372,7 +380,8 @@ class Recorder:
             )
             for field in self._fields
         }
-        data_vars.update(map_variables(grid, mapping))
+        data_vars.update(series_variables(self._series))
+        data_vars.update(map_variables(grid, mapping, self._elevation))
         data_vars.update(
             parameter_variables(
                 self._flow.parameters, self._flow.parameter_units, grid.shape, mapping
@@ -432,12 +441,15 @@ class Recorder:
                 f"({self._times[-1]!r} s): frames must advance in time"
             )
         replace = bool(self._times) and time == self._times[-1]
-        for field in self._fields:
-            frame = grid.at_node[field].reshape(grid.shape).copy()
+        sampled = [(self._frames[field], grid.at_node[field].reshape(grid.shape).copy())
+                   for field in self._fields]  # fmt: skip
+        volumes = volume_budget(self._flow)
+        sampled += [(self._series[name], value) for name, value in volumes.items()]
+        for frames, value in sampled:
             if replace:
-                self._frames[field][-1] = frame
+                frames[-1] = value
             else:
-                self._frames[field].append(frame)
+                frames.append(value)
         if not replace:
             self._times.append(time)
         self._move_schedule_past(time)
@@ -464,7 +476,9 @@ class Recorder:
             nc["time"][index] = self._times[index]
             for field in self._fields:
                 nc[variable_name(field)][index] = self._frames[field][index]
-            for name, (_, values, _) in map_variables(self._flow.grid, {}).items():
+            for name, values in self._series.items():
+                nc[name][index] = values[index]
+            for name, (_, values, _) in map_variables(self._flow.grid, {}, self._elevation).items():
                 nc[name][:] = values
             nc.setncatts(self._global_attrs())
 
@@ -546,6 +560,9 @@ def _check_same_run(ds, flow, where):
         )
     if not np.array_equal(ds["elevation"].values.ravel(), grid.at_node[ELEVATION_FIELD]):
         raise ValueError(f"{where}: it was recorded on another DEM ({ELEVATION_FIELD} differs)")
+    missing = [name for name in volume_budget(flow) if name not in ds]
+    if missing:
+        raise ValueError(f"{where}: it has no volume series {missing} to continue")
     expected = parameter_attributes(flow.parameters, grid.shape)
     found = {name: value for name, value in ds.attrs.items() if name.startswith(PARAMETER_PREFIX)}
     differ = [name for name in sorted(expected.keys() | found.keys())

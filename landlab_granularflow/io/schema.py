@@ -16,7 +16,12 @@ variable               dimensions     content
 =====================  =============  =======================================
 ``depth`` ...          (time, y, x)   recorded fields, named without their
                                       ``granular_flow__`` prefix
-``elevation``          (y, x)         ``topographic__elevation``, m
+``volume``             (time,)        volume of material on the grid, m3
+``outflow_volume``     (time,)        volume that has left the grid, m3
+``entrained_volume``   (time,)        with entrainment: volume of flow the
+                                      bed has added, m3
+``elevation``          (y, x)         ``topographic__elevation`` at the
+                                      start of the recording, m
 ``node_status``        (y, x)         Landlab's node status (CF flags)
 ``max_depth`` ...      (y, x)         the hazard maps of the component
                                       (``max_depth``, ``max_speed``,
@@ -32,15 +37,32 @@ variable               dimensions     content
 ``crs``                ()             grid mapping, where a CRS is known
 =====================  =============  =======================================
 
+The volume series hold, at each frame, the component's
+:attr:`~ShallowGranularFlow.total_volume`,
+:attr:`~ShallowGranularFlow.volume_outflow` and
+:attr:`~ShallowGranularFlow.entrained_volume` (totals since the component
+was made): a recording that starts with the component has, at every frame,
+``volume = released_volume + entrained_volume - outflow_volume`` to
+round-off. Without entrainment there is no ``entrained_volume`` series.
+With entrainment the bed is lowered during the run: ``elevation`` is the
+bed at the start of the recording (``recording_start_time``), the one the
+flow was released on when the recording starts with the component, and
+``final_erosion`` is how much lower it is at the end (the eroded depth
+since the component was made); record ``granular_flow__eroded_depth``
+with ``fields=`` for the erosion at every frame.
+
 Every field and map has ``units`` and ``long_name`` (a parameter map has
 the units its law declares, :attr:`ShallowGranularFlow.parameter_units`);
 variables that stand for a Landlab field name it in ``landlab_field``. Global attributes hold
 ``Conventions = "CF-1.8"``, the package version, every scalar parameter as
 ``parameter_<name>`` (None and booleans as the strings ``"None"``,
 ``"True"``, ``"False"``), the grid's origin and spacing, and the volume
-budget. Global attributes carry no units of their own: times are s, volumes
-m3, lengths m, and the ``attribute_units`` attribute lists the units of each
-one that is a quantity, the scalar parameters included.
+budget (``released_volume`` at the start of the recording,
+``final_volume``, ``outflow_volume`` and, with entrainment,
+``entrained_volume`` when the dataset was made). Global attributes carry
+no units of their own: times are s, volumes m3, lengths m, and the
+``attribute_units`` attribute lists the units of each one that is a
+quantity, the scalar parameters included.
 """
 
 import warnings
@@ -71,6 +93,7 @@ ATTRIBUTE_UNITS = {
     "released_volume": "m3",
     "final_volume": "m3",
     "outflow_volume": "m3",
+    "entrained_volume": "m3",
     "grid_dx": "m",
     "grid_dy": "m",
     "grid_x_of_lower_left": "m",
@@ -78,6 +101,12 @@ ATTRIBUTE_UNITS = {
 }
 #: The topography field, written once as the ``elevation`` map.
 ELEVATION_FIELD = "topographic__elevation"
+#: The volume series, one value a frame: variable and long name (all m3).
+VOLUME_SERIES = {
+    "volume": "Volume of material on the grid",
+    "outflow_volume": "Volume that has left the grid through open boundaries",
+    "entrained_volume": "Volume of flow that bed entrainment has added",
+}
 _DEPTH = "granular_flow__depth"
 _STATUS_FLAGS = (0, 1, 2, 3, 4)
 _STATUS_MEANINGS = "core fixed_value fixed_gradient looped closed"
@@ -112,8 +141,41 @@ def field_attributes(grid, field):
     }
 
 
-def map_variables(grid, mapping):
-    """The topography, node statuses, hazard maps and final deposit, (y, x)."""
+def volume_budget(flow):
+    """The volumes of :data:`VOLUME_SERIES` of ``flow`` now, m3, by variable name.
+
+    ``entrained_volume`` only with entrainment.
+
+    Examples
+    --------
+    >>> from landlab import RasterModelGrid
+    >>> grid = RasterModelGrid((3, 3), xy_spacing=2.0)
+    >>> _ = grid.add_zeros("topographic__elevation", at="node")
+    >>> grid.add_zeros("granular_flow__depth", at="node")[4] = 0.5
+    >>> volume_budget(ShallowGranularFlow(grid))
+    {'volume': 2.0, 'outflow_volume': 0.0}
+    """
+    volumes = {"volume": flow.total_volume, "outflow_volume": flow.volume_outflow}
+    if flow.entrainment is not None:
+        volumes["entrained_volume"] = flow.entrained_volume
+    return volumes
+
+
+def series_variables(series):
+    """The volume series, (time,), from the values of each frame by variable name."""
+    return {
+        name: (("time",), np.array(values, dtype=float),
+               {"units": "m3", "long_name": VOLUME_SERIES[name]})
+        for name, values in series.items()
+    }  # fmt: skip
+
+
+def map_variables(grid, mapping, elevation):
+    """The topography, node statuses, hazard maps and final deposit, (y, x).
+
+    ``elevation`` is the ``elevation`` map: ``topographic__elevation`` at
+    the start of the recording, m, shaped as the grid.
+    """
 
     def as_map(field):
         return grid.at_node[field].reshape(grid.shape).copy()
@@ -122,6 +184,7 @@ def map_variables(grid, mapping):
     elevation_attrs = {
         **field_attributes(grid, ELEVATION_FIELD),
         "standard_name": "surface_altitude",
+        "comment": "at the start of the recording (recording_start_time)",
     }
     status_attrs = {
         "long_name": "Landlab node status",
@@ -130,7 +193,7 @@ def map_variables(grid, mapping):
         "flag_meanings": _STATUS_MEANINGS,
     }
     variables = {
-        "elevation": (dims, as_map(ELEVATION_FIELD), {**elevation_attrs, **mapping}),
+        "elevation": (dims, np.array(elevation, dtype=float), {**elevation_attrs, **mapping}),
         "node_status": (dims, np.asarray(grid.status_at_node, np.int8).reshape(grid.shape),
                         {**status_attrs, **mapping}),
     }  # fmt: skip
@@ -187,6 +250,7 @@ def global_attributes(flow, *, recording_start_time, output_interval, released_v
         "released_volume": released_volume,
         "final_volume": flow.total_volume,
         "outflow_volume": flow.volume_outflow,
+        **({} if flow.entrainment is None else {"entrained_volume": flow.entrained_volume}),
         "grid_dx": float(grid.dx),
         "grid_dy": float(grid.dy),
         "grid_x_of_lower_left": float(grid.xy_of_lower_left[0]),
@@ -194,7 +258,7 @@ def global_attributes(flow, *, recording_start_time, output_interval, released_v
     }
     parameters = parameter_attributes(flow.parameters, grid.shape)
     units = {
-        **ATTRIBUTE_UNITS,
+        **{name: value for name, value in ATTRIBUTE_UNITS.items() if name in attrs},
         **{
             PARAMETER_PREFIX + key: value
             for key, value in flow.parameter_units.items()

@@ -153,6 +153,21 @@ def test_version_volumes_and_time_are_global_attributes(written, run):
     assert attrs["released_volume"] > 200.0
 
 
+def test_the_volumes_are_series_on_time(written, run):
+    back, flow = written["back"], run["flow"]
+    volume, outflow = back["volume"].values, back["outflow_volume"].values
+    assert back["volume"].dims == ("time",) and back["volume"].attrs["units"] == "m3"
+    assert back["outflow_volume"].attrs["long_name"].startswith("Volume that has left the grid")
+    assert "entrained_volume" not in back and "entrained_volume" not in back.attrs
+    assert volume[-1] == flow.total_volume and outflow[-1] == flow.volume_outflow
+    assert volume[0] == run["released"] and outflow[0] == 0.0
+    # What is on the grid plus what left is what was released, at every
+    # frame, to round-off (the cosines of the depth field's conversion).
+    assert np.all(np.diff(outflow) >= 0.0)
+    np.testing.assert_allclose(volume + outflow, run["released"], rtol=1e-12, atol=0.0)
+    assert back["elevation"].attrs["comment"].startswith("at the start of the recording")
+
+
 def test_every_parameter_is_stored(written, run):
     parameters = run["flow"].parameters
     back = run_parameters(written["back"])
