@@ -103,6 +103,9 @@ class BedErosion:
     changed : bool
         True if a step has eroded anything since the geometry was last
         rebuilt (the owner clears it).
+    initial_elevation : ndarray of float
+        ``topographic__elevation`` when the erosion was set up, m (a copy):
+        the DEM that a checkpoint of the run names.
 
     Examples
     --------
@@ -126,7 +129,20 @@ class BedErosion:
         self._cell_area = float(grid.dx * grid.dy)
         if not grid.has_field(ERODED_FIELD, at="node"):
             grid.add_zeros(ERODED_FIELD, at="node", units="m")
+        self.initial_elevation = grid.at_node["topographic__elevation"].copy()
         self.volume = 0.0
+        self.changed = False
+
+    def snapshot(self):
+        """The eroded bed, for a restart: ``fields`` (:data:`BED_FIELDS`, copies) and ``volume``."""
+        fields = {name: self._grid.at_node[name].copy() for name in BED_FIELDS}
+        return {"fields": fields, "volume": self.volume}
+
+    def restore(self, bed):
+        """Put the bed of a :meth:`snapshot` into the grid's fields, and its volume."""
+        for name in BED_FIELDS:
+            self._grid.at_node[name][:] = bed["fields"][name]
+        self.volume = float(bed["volume"])
         self.changed = False
 
     def begin(self):
@@ -227,6 +243,16 @@ class MaterialBudget:
         return 0.0 if self._erosion is None else self._erosion.volume
 
     @property
+    def initial_elevation(self):
+        """``topographic__elevation`` when the component was made, m; None without entrainment.
+
+        With entrainment the bed is lowered during the run; this is the DEM
+        before any erosion (a copy), the one a checkpoint's DEM is checked
+        against. Without, the flow leaves the bed as it is.
+        """
+        return None if self._erosion is None else self._erosion.initial_elevation.copy()
+
+    @property
     def bed_density(self):
         """Bulk density of the bed, kg/m^3: the entrainment law's, else the flow's."""
         return self._density if self._erosion is None else self._erosion.bed_density
@@ -271,6 +297,21 @@ class MaterialBudget:
         for name in FLOW_FIELDS:
             grid.at_node[name].fill(0.0)
         return float(np.sum(layer)) * float(grid.dx * grid.dy)
+
+    def _bed_snapshot(self):
+        """The eroded bed for :meth:`snapshot`, or None without entrainment."""
+        return None if self._erosion is None else self._erosion.snapshot()
+
+    def _restore_bed(self, bed):
+        """Put the bed of a :meth:`snapshot` back (before the solver's state is restored)."""
+        if (bed is None) != (self._erosion is None):
+            raise ValueError(
+                "cannot restore a snapshot of a run "
+                f"{'without' if bed is None else 'with'} entrainment into a component "
+                f"{'with' if bed is None else 'without'} it"
+            )
+        if bed is not None:
+            self._erosion.restore(bed)
 
     def _entrainment_metadata(self, units=False):
         """The entrainment law's name and parameters for :attr:`parameters`, or their units.

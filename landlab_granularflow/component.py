@@ -455,9 +455,11 @@ class ShallowGranularFlow(MaterialBudget, Component):
             rounded fields); ``maps``: the hazard maps by field name;
             ``clock``: ``elapsed_time``, ``volume_outflow``,
             ``last_substep``, ``substeps``, ``film_thickness`` and
-            ``came_to_rest`` (the last two None while unset). All copies.
+            ``came_to_rest`` (the last two None while unset); ``bed``: with
+            entrainment the eroded bed (:meth:`BedErosion.snapshot`), else None. All copies.
         """
         return {
+            "bed": self._bed_snapshot(),
             "state": self._link.prepare().checkpoint(),
             "maps": {name: self._grid.at_node[name].copy() for name in PEAK_FIELDS},
             "clock": {
@@ -477,6 +479,7 @@ class ShallowGranularFlow(MaterialBudget, Component):
         are overwritten with the snapshot's state and maps.
         """
         clock = snapshot["clock"]
+        self._restore_bed(snapshot.get("bed"))  # first: the geometry is built from that bed
         for name in PEAK_FIELDS:
             self._grid.at_node[name][:] = snapshot["maps"][name]
         self._time = float(clock["elapsed_time"])

@@ -415,8 +415,6 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         config = load_config(config)
     if resume and output_dir is None:
         raise ValueError("resume needs the output_dir of the interrupted run")
-    if resume and config.entrainment:  # its checkpoint does not keep the eroded bed
-        raise ValueError("resume: a run with an [entrainment] table cannot be resumed yet")
     grid, flow, released = build_run(config)
     checkpoint = resumed_from = None
     if output_dir is None:

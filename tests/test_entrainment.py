@@ -23,6 +23,8 @@ from landlab_granularflow.bed_erosion import SOIL_FIELD
 from landlab_granularflow.ensemble.distributions import Uniform
 from landlab_granularflow.ensemble.members import NUMERIC_PARAMETERS
 from landlab_granularflow.ensemble.members import Ensemble
+from landlab_granularflow.io.checkpoint import read_checkpoint
+from landlab_granularflow.io.checkpoint import write_checkpoint
 from landlab_granularflow.model_table import ConfigError
 from landlab_granularflow.model_table import build_component_keywords
 from tests.helpers import periodic_channel
@@ -30,6 +32,7 @@ from tests.test_bad_input import CONFIG
 from tests.test_bad_input import edited
 from tests.test_bad_input import slope_grid
 from tests.test_bad_input import write_raster
+from tests.test_resume import assert_same_run
 
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
 #: An [entrainment] table for the run file of tests.test_bad_input.
@@ -432,8 +435,70 @@ def test_a_run_file_with_an_entrainment_table(config, tmp_path):
     assert ds.attrs["parameter_entrainment"] == "hungr"
     assert ds.attrs["parameter_entrainment_growth_rate"] == 0.02
     assert float(ds["final_erosion"].max()) > 0.0
-    with pytest.raises(ValueError, match="a run with an .entrainment. table cannot be resumed"):
-        runner.run(config, tmp_path / "out", resume=True)
+
+
+class Interrupted(Exception):
+    """The end of a run interrupted by a test."""
+
+
+def test_an_interrupted_run_with_entrainment_resumes_bit_for_bit(config, tmp_path):
+    edited(config, ("[run]", ENTRAINMENT + "\n[run]"), ("duration = 2.0", "duration = 4.0"),
+           ("output_interval = 1.0", "output_interval = 0.5"))  # fmt: skip
+    whole = runner.run(config, tmp_path / "whole")
+
+    def interrupt(elapsed, duration):
+        if elapsed >= 1.5:  # after the frame and the checkpoint of 1.5 s
+            raise Interrupted
+
+    folder = tmp_path / "out"
+    with pytest.raises(Interrupted):
+        runner.run(config, folder, progress=interrupt)
+    assert read_run(folder / "run.nc")["time"].values.tolist() == [0.0, 0.5, 1.0, 1.5]
+    resumed = runner.run(config, folder, resume=True)
+    assert resumed["resumed_from"] == 1.5
+    reference = read_run(tmp_path / "whole" / "run.nc")
+    assert_same_run(read_run(folder / "run.nc"), reference)
+    for name in ("deposited", "entrained", "outflow", "steps", "runout_length", "max_speed"):
+        assert resumed[name] == whole[name], name
+    # The bed went on eroding after the checkpoint, a third of the release in all.
+    entrained = reference["entrained_volume"].values
+    assert entrained[-1] > entrained[3] > 0.0 and entrained[-1] > 0.3 * whole["released"]
+
+
+def test_a_recorder_resumes_an_entraining_run_from_its_checkpoint(tmp_path):
+    # Frames past the checkpoint on disk, as a run killed between the two leaves them.
+    def made():
+        grid = closed_slope()
+        grid.status_at_node[grid.nodes_at_right_edge] = NodeStatus.FIXED_VALUE
+        return ShallowGranularFlow(
+            grid, basal_friction_angle=10.0, entrainment="hungr", growth_rate=0.02
+        )
+
+    fields, path, checkpoint = [*STATE_FIELDS, ERODED_FIELD], tmp_path / "run.nc", tmp_path / "c.nc"
+    whole = made()
+    with Recorder(whole, interval=0.5, fields=fields, path=tmp_path / "whole.nc") as recorder:
+        recorder.run(4.0)
+    flow = made()
+    recorder = Recorder(flow, interval=0.5, fields=fields, path=path)
+    recorder.run(1.5)
+    write_checkpoint(flow, checkpoint)
+    recorder.run(1.0)
+    again = made()
+    read_checkpoint(again, checkpoint)
+    # The counter of the checkpoint's time (1.5 s), the file's frame of then.
+    assert again.entrained_volume == read_run(path)["entrained_volume"].values[3] > 0.0
+    with Recorder.resume(again, path) as resumed:
+        resumed.run(2.5)
+    assert_same_run(read_run(path), read_run(tmp_path / "whole.nc"))
+    for name in ("topographic__elevation", SOIL_FIELD, ERODED_FIELD, *STATE_FIELDS):
+        np.testing.assert_array_equal(again.grid.at_node[name], whole.grid.at_node[name], name)
+    assert again.entrained_volume == whole.entrained_volume > 15.0  # m3; 51 m3 released
+    assert again.substeps == whole.substeps and whole.volume_outflow > 0.0
+    np.testing.assert_array_equal(again.initial_elevation, whole.initial_elevation)
+    # A checkpoint of a run with entrainment is not one of a run without.
+    plain = ShallowGranularFlow(closed_slope(), basal_friction_angle=10.0)
+    with pytest.raises(ValueError, match="c.nc' is of a run with entrainment, the compo"):
+        read_checkpoint(plain, checkpoint)
 
 
 def test_a_soil_raster_is_the_erodible_layer_and_nodata_none(config):

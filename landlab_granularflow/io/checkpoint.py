@@ -6,6 +6,13 @@ state, not the rounded fields, with the hazard maps, the clock and the
 counters) into a NetCDF file; :func:`read_checkpoint` checks that a file is
 a checkpoint of the component's grid and DEM and brings the component back
 to it, after which the run goes on exactly as if it had never stopped.
+
+With entrainment, the bed changes during the run: the checkpoint then also
+holds the bed of its time (``topographic__elevation``, ``soil__depth`` and
+``granular_flow__eroded_depth``, as variables ``bed_<field>``) and the
+entrained volume (an attribute), and its ``topographic__elevation`` is the
+DEM before any erosion (:attr:`ShallowGranularFlow.initial_elevation`), the
+one a component made to continue the run is made on.
 """
 
 import os
@@ -26,6 +33,10 @@ CLOCK = ("elapsed_time", "volume_outflow", "last_substep", "substeps", "film_thi
          "came_to_rest")  # fmt: skip
 #: Clock entries that may be None, stored as -1 (an attribute cannot be None).
 OPTIONAL_CLOCK = ("film_thickness", "came_to_rest")
+#: Prefix of the variables that hold the eroded bed of a run with entrainment.
+BED_PREFIX = "bed_"
+#: The attribute of the entrained volume (m3) of a run with entrainment.
+ENTRAINED = "entrained_volume"
 
 
 def write_checkpoint(flow, path):
@@ -67,11 +78,13 @@ def write_checkpoint(flow, path):
         if clock[name] is None:
             clock[name] = -1.0
     arrays = {**snapshot["state"], **snapshot["maps"]}
+    bed = snapshot["bed"]
+    if bed is not None:
+        arrays.update({BED_PREFIX + name: values for name, values in bed["fields"].items()})
+        clock[ENTRAINED] = bed["volume"]
+    arrays["topographic__elevation"] = _dem(flow)
     dataset = xr.Dataset(
-        {
-            **{name: ("node", values) for name, values in arrays.items()},
-            "topographic__elevation": ("node", grid.at_node["topographic__elevation"].copy()),
-        },
+        {name: ("node", values) for name, values in arrays.items()},
         attrs={"checkpoint_of": CHECKPOINT_OF, "shape": list(grid.shape), **clock},
     )
     path = Path(path)
@@ -84,8 +97,9 @@ def read_checkpoint(flow, path):
     """Bring ``flow`` back to a checkpoint of :func:`write_checkpoint`.
 
     The component must have been made with the same parameters on a grid
-    of the same shape and DEM; its fields are overwritten with the
-    checkpoint's state and maps.
+    of the same shape and DEM (with entrainment, the DEM before erosion);
+    its fields are overwritten with the checkpoint's state and maps, and
+    with entrainment its bed with the checkpoint's.
 
     Parameters
     ----------
@@ -97,7 +111,9 @@ def read_checkpoint(flow, path):
     Raises
     ------
     ValueError
-        If the file is not a checkpoint of this component's grid.
+        If the file is not a checkpoint of this component's grid and DEM,
+        or it is of a run with entrainment and the component has none (or
+        the other way round).
     """
     with xr.open_dataset(path) as opened:
         checkpoint = opened.load()
@@ -109,10 +125,20 @@ def read_checkpoint(flow, path):
             f"checkpoint {str(path)!r} is of a {tuple(checkpoint.attrs['shape'])} grid, "
             f"this one is {grid.shape}"
         )
-    if count_differences(
-        checkpoint["topographic__elevation"].values, grid.at_node["topographic__elevation"]
-    ):
+    with_bed = ENTRAINED in checkpoint.attrs
+    if with_bed != (flow.entrainment is not None):
+        raise ValueError(
+            f"checkpoint {str(path)!r} is of a run {'with' if with_bed else 'without'} "
+            f"entrainment, the component is {'without' if with_bed else 'with'} it"
+        )
+    if count_differences(checkpoint["topographic__elevation"].values, _dem(flow)):
         raise ValueError(f"checkpoint {str(path)!r} was written on another DEM")
+    bed = None
+    if with_bed:
+        names = [name[len(BED_PREFIX) :] for name in checkpoint.data_vars
+                 if name.startswith(BED_PREFIX)]  # fmt: skip
+        fields = {name: checkpoint[BED_PREFIX + name].values for name in names}
+        bed = {"fields": fields, "volume": float(checkpoint.attrs[ENTRAINED])}
     clock = {name: checkpoint.attrs.get(name, -1.0) for name in CLOCK}
     for name in OPTIONAL_CLOCK:
         if clock[name] < 0.0:
@@ -122,5 +148,12 @@ def read_checkpoint(flow, path):
             "state": {name: checkpoint[name].values for name in STATE},
             "maps": {name: checkpoint[name].values for name in PEAK_FIELDS},
             "clock": clock,
+            "bed": bed,
         }
     )
+
+
+def _dem(flow):
+    """The DEM of ``flow``'s run: its elevation before any erosion (a copy)."""
+    dem = flow.initial_elevation
+    return flow.grid.at_node["topographic__elevation"].copy() if dem is None else dem

@@ -185,6 +185,9 @@ class Recorder:
         recorder goes on with the file's interval, fields and CRS, writing
         to ``path`` as a recorder made with ``path=`` does. A run resumed
         this way gives the same file as one that was never interrupted.
+        With entrainment, the recording must have started on the bed of
+        the component's grid now or on the DEM it was made on
+        (:attr:`~ShallowGranularFlow.initial_elevation`).
 
         Parameters
         ----------
@@ -558,7 +561,10 @@ def _check_same_run(ds, flow, where):
             f"the component's grid has {grid.shape} nodes from {tuple(grid.xy_of_lower_left)}, "
             f"spacing {(grid.dx, grid.dy)}"
         )
-    if not np.array_equal(ds["elevation"].values.ravel(), grid.at_node[ELEVATION_FIELD]):
+    # With entrainment the bed has been lowered since the recording started.
+    dems = [grid.at_node[ELEVATION_FIELD], flow.initial_elevation]
+    if not any(dem is not None and np.array_equal(ds["elevation"].values.ravel(), dem)
+               for dem in dems):  # fmt: skip
         raise ValueError(f"{where}: it was recorded on another DEM ({ELEVATION_FIELD} differs)")
     missing = [name for name in volume_budget(flow) if name not in ds]
     if missing:
