@@ -38,7 +38,7 @@ import numpy as np
 from landlab import NodeStatus
 
 from .rheology.entrainment import entrainment_entries
-from .solver import ACTIVE
+from .solver import erosion
 from .solver import kernels
 
 #: The erodible layer, m, measured vertically.
@@ -49,20 +49,6 @@ ERODED_FIELD = "granular_flow__eroded_depth"
 BED_FIELDS = ("topographic__elevation", SOIL_FIELD, ERODED_FIELD)
 #: The flow's fields that :meth:`MaterialBudget.deposit` clears.
 FLOW_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
-
-
-def segment_nodes(segments):
-    """The nodes of ``(start, stop)`` node ranges, in order.
-
-    Examples
-    --------
-    >>> segment_nodes(np.array([[2, 4], [7, 9]])).tolist()
-    [2, 3, 7, 8]
-    """
-    starts, stops = (np.asarray(segments[:, k], dtype=np.intp) for k in (0, 1))
-    lengths = stops - starts
-    first = np.cumsum(lengths) - lengths
-    return np.repeat(starts - first, lengths) + np.arange(lengths.sum(), dtype=np.intp)
 
 
 def check_soil_depth(grid):
@@ -130,6 +116,11 @@ class BedErosion:
         if not grid.has_field(ERODED_FIELD, at="node"):
             grid.add_zeros(ERODED_FIELD, at="node", units="m")
         self.initial_elevation = grid.at_node["topographic__elevation"].copy()
+        # What the kernels of a step fill: the moving nodes, their thickness,
+        # speed and cosine, and the depths eroded.
+        n_nodes = grid.number_of_nodes
+        self._nodes = np.empty(n_nodes, dtype=np.intp)
+        self._moving = tuple(np.empty(n_nodes) for _ in range(4))
         self.volume = 0.0
         self.changed = False
 
@@ -166,38 +157,39 @@ class BedErosion:
         self.changed = False
 
     def __call__(self, solver, dt):
-        """Erode the bed under the moving cells of ``solver`` for a step of ``dt`` s."""
-        nodes = segment_nodes(solver.segments)
-        u, v = solver.u[nodes], solver.v[nodes]
-        nodes = nodes[((u != 0.0) | (v != 0.0)) & (solver.kind[nodes] == ACTIVE)]
-        if not nodes.size:
-            return
-        grid = self._grid
+        """Erode the bed under the moving cells of ``solver`` for a step of ``dt`` s.
+
+        The kernels of :mod:`landlab_granularflow.solver.erosion` list the
+        moving cells and lower the bed; the law's rate (as float64) comes
+        in between.
+        """
         rows = solver.terrain.rows
-        u, v = solver.u[nodes].astype(float), solver.v[nodes].astype(float)
-        w = u * rows[kernels.SLOPE_X, nodes] + v * rows[kernels.SLOPE_Y, nodes]
+        thickness, speed, cosine, depth = self._moving
+        count = erosion.moving_cells(
+            solver.segments, solver.u, solver.v, solver.kind, rows[kernels.SLOPE_X],
+            rows[kernels.SLOPE_Y], rows[kernels.COSINE], solver.thickness, self._nodes,
+            thickness, speed, cosine,
+        )  # fmt: skip
+        if not count:
+            return
+        nodes = self._nodes[:count]
         stress = (
             self.flow_density * solver.basal_drag(nodes, dt)
             if self.law.needs_shear_stress
             else None
         )
         rate = self.law.erosion_rate(
-            solver.thickness[nodes].astype(float), np.sqrt(u * u + v * v + w * w),
-            rows[kernels.COSINE, nodes], stress, self.bed_density, nodes,
+            thickness[:count], speed[:count], cosine[:count], stress, self.bed_density, nodes
+        )
+        fields = self._grid.at_node
+        eroded = erosion.erode_bed(
+            nodes, np.asarray(rate, dtype=float), float(dt), self._ratio, fields[SOIL_FIELD],
+            solver.thickness, solver.bed, fields["topographic__elevation"], fields[ERODED_FIELD],
+            depth,
         )  # fmt: skip
-        soil = grid.at_node[SOIL_FIELD]
-        depth = np.minimum(rate * dt, soil[nodes])
-        eroding = depth > 0.0
-        if not np.any(eroding):
-            return
-        nodes, depth = nodes[eroding], depth[eroding]
-        solver.thickness[nodes] += depth * self._ratio
-        solver.bed[nodes] -= depth
-        grid.at_node["topographic__elevation"][nodes] -= depth
-        soil[nodes] -= depth
-        grid.at_node[ERODED_FIELD][nodes] += depth
-        self.volume += float(np.sum(depth)) * self._ratio * self._cell_area
-        self.changed = True
+        if eroded:
+            self.volume += float(np.sum(depth[:eroded])) * self._ratio * self._cell_area
+            self.changed = True
 
 
 class MaterialBudget:

@@ -27,6 +27,8 @@ from landlab_granularflow.io.checkpoint import read_checkpoint
 from landlab_granularflow.io.checkpoint import write_checkpoint
 from landlab_granularflow.model_table import ConfigError
 from landlab_granularflow.model_table import build_component_keywords
+from landlab_granularflow.solver import OPEN
+from landlab_granularflow.solver import erosion
 from tests.helpers import periodic_channel
 from tests.test_bad_input import CONFIG
 from tests.test_bad_input import edited
@@ -214,6 +216,35 @@ def fields_after(entrainment, soil, **parameters):
     for _ in range(3):
         flow.run_one_step(0.5)
     return grid, flow
+
+
+def test_the_erosion_kernels_list_the_moving_cells_and_stop_at_the_layer():
+    # Nine nodes in two segments, [1, 4) and [6, 8); node 3 is open, node 6 still.
+    segments = np.array([[1, 4], [6, 8]])
+    u = np.array([5.0, 1.0, 0.0, 3.0, 5.0, 5.0, 0.0, 2.0, 5.0])
+    v = np.zeros(9)
+    v[2] = 4.0
+    kind = np.zeros(9, dtype=np.int8)
+    kind[3] = OPEN
+    slope_x, slope_y, cosine = np.full(9, 0.5), np.zeros(9), np.full(9, 0.9)
+    thickness = np.arange(9.0)
+    nodes, moving = np.empty(9, dtype=np.intp), [np.empty(9) for _ in range(4)]
+    count = erosion.moving_cells(segments, u, v, kind, slope_x, slope_y, cosine, thickness,
+                                 nodes, *moving[:3])  # fmt: skip
+    assert count == 3 and nodes[:3].tolist() == [1, 2, 7]
+    assert moving[0][:3].tolist() == [1.0, 2.0, 7.0] and moving[2][:3].tolist() == [0.9] * 3
+    # w = u db/dx: the speeds are sqrt(1 + 0.25), 4 and sqrt(4 + 1) m/s.
+    assert moving[1][:3].tolist() == [math.sqrt(1.25), 4.0, math.sqrt(5.0)]
+    # 0.1 m/s for 0.5 s at node 1, nothing at 2, 1 m/s at 7 stopped by the 0.2 m layer.
+    soil, bed, z, eroded = np.ones(9), np.zeros(9), np.full(9, 10.0), np.zeros(9)
+    soil[7] = 0.2
+    rate = np.array([0.1, 0.0, 1.0])
+    count = erosion.erode_bed(nodes[:3], rate, 0.5, 2.0, soil, thickness, bed, z, eroded,
+                              moving[3])  # fmt: skip
+    assert count == 2 and moving[3][:2].tolist() == [0.05, 0.2]
+    assert thickness[[1, 2, 7]].tolist() == [1.1, 2.0, 7.4]
+    assert eroded[[1, 2, 7]].tolist() == [0.05, 0.0, 0.2] and soil[[1, 7]].tolist() == [0.95, 0.0]
+    assert bed[[1, 7]].tolist() == [-0.05, -0.2] and z[[1, 7]].tolist() == [9.95, 9.8]
 
 
 @pytest.mark.parametrize("law", sorted(LAWS))
