@@ -26,6 +26,7 @@ from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow import cli
 from landlab_granularflow.demo import DEMO_CONFIG
 from landlab_granularflow.io.netcdf import read_run
+from landlab_granularflow.io.netcdf import write_run
 from landlab_granularflow.runner import checkpoint_path
 
 INTERVAL = 0.5
@@ -256,3 +257,12 @@ def test_resume_needs_every_frame_up_to_the_component(tmp_path):
     flow.run_one_step(1.0)  # past the output time 1.0 s without a frame
     with pytest.raises(ValueError, match=r"run.nc': it has no frame at 1.0 s, an output time"):
         Recorder.resume(flow, path)
+
+
+def test_resume_needs_the_volume_series(tmp_path):
+    path = tmp_path / "run.nc"
+    with Recorder(slope_flow(), interval=0.5, path=path) as recorder:
+        recorder.run(0.5)
+    write_run(read_run(path).drop_vars("volume"), path)  # a file without the series
+    with pytest.raises(ValueError, match=r"run.nc': it has no volume series \['volume'\]"):
+        Recorder.resume(slope_flow(), path)
