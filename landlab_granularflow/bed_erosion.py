@@ -38,7 +38,7 @@ import numpy as np
 from landlab import NodeStatus
 
 from .rheology.entrainment import entrainment_entries
-from .solver import ACTIVE
+from .solver import erosion
 from .solver import kernels
 
 #: The erodible layer, m, measured vertically.
@@ -49,20 +49,6 @@ ERODED_FIELD = "granular_flow__eroded_depth"
 BED_FIELDS = ("topographic__elevation", SOIL_FIELD, ERODED_FIELD)
 #: The flow's fields that :meth:`MaterialBudget.deposit` clears.
 FLOW_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
-
-
-def segment_nodes(segments):
-    """The nodes of ``(start, stop)`` node ranges, in order.
-
-    Examples
-    --------
-    >>> segment_nodes(np.array([[2, 4], [7, 9]])).tolist()
-    [2, 3, 7, 8]
-    """
-    starts, stops = (np.asarray(segments[:, k], dtype=np.intp) for k in (0, 1))
-    lengths = stops - starts
-    first = np.cumsum(lengths) - lengths
-    return np.repeat(starts - first, lengths) + np.arange(lengths.sum(), dtype=np.intp)
 
 
 def check_soil_depth(grid):
@@ -103,6 +89,9 @@ class BedErosion:
     changed : bool
         True if a step has eroded anything since the geometry was last
         rebuilt (the owner clears it).
+    initial_elevation : ndarray of float
+        ``topographic__elevation`` when the erosion was set up, m (a copy):
+        the DEM that a checkpoint of the run names.
 
     Examples
     --------
@@ -126,7 +115,25 @@ class BedErosion:
         self._cell_area = float(grid.dx * grid.dy)
         if not grid.has_field(ERODED_FIELD, at="node"):
             grid.add_zeros(ERODED_FIELD, at="node", units="m")
+        self.initial_elevation = grid.at_node["topographic__elevation"].copy()
+        # What the kernels of a step fill: the moving nodes, their thickness,
+        # speed and cosine, and the depths eroded.
+        n_nodes = grid.number_of_nodes
+        self._nodes = np.empty(n_nodes, dtype=np.intp)
+        self._moving = tuple(np.empty(n_nodes) for _ in range(4))
         self.volume = 0.0
+        self.changed = False
+
+    def snapshot(self):
+        """The eroded bed, for a restart: ``fields`` (:data:`BED_FIELDS`, copies) and ``volume``."""
+        fields = {name: self._grid.at_node[name].copy() for name in BED_FIELDS}
+        return {"fields": fields, "volume": self.volume}
+
+    def restore(self, bed):
+        """Put the bed of a :meth:`snapshot` into the grid's fields, and its volume."""
+        for name in BED_FIELDS:
+            self._grid.at_node[name][:] = bed["fields"][name]
+        self.volume = float(bed["volume"])
         self.changed = False
 
     def begin(self):
@@ -150,38 +157,39 @@ class BedErosion:
         self.changed = False
 
     def __call__(self, solver, dt):
-        """Erode the bed under the moving cells of ``solver`` for a step of ``dt`` s."""
-        nodes = segment_nodes(solver.segments)
-        u, v = solver.u[nodes], solver.v[nodes]
-        nodes = nodes[((u != 0.0) | (v != 0.0)) & (solver.kind[nodes] == ACTIVE)]
-        if not nodes.size:
-            return
-        grid = self._grid
+        """Erode the bed under the moving cells of ``solver`` for a step of ``dt`` s.
+
+        The kernels of :mod:`landlab_granularflow.solver.erosion` list the
+        moving cells and lower the bed; the law's rate (as float64) comes
+        in between.
+        """
         rows = solver.terrain.rows
-        u, v = solver.u[nodes].astype(float), solver.v[nodes].astype(float)
-        w = u * rows[kernels.SLOPE_X, nodes] + v * rows[kernels.SLOPE_Y, nodes]
+        thickness, speed, cosine, depth = self._moving
+        count = erosion.moving_cells(
+            solver.segments, solver.u, solver.v, solver.kind, rows[kernels.SLOPE_X],
+            rows[kernels.SLOPE_Y], rows[kernels.COSINE], solver.thickness, self._nodes,
+            thickness, speed, cosine,
+        )  # fmt: skip
+        if not count:
+            return
+        nodes = self._nodes[:count]
         stress = (
             self.flow_density * solver.basal_drag(nodes, dt)
             if self.law.needs_shear_stress
             else None
         )
         rate = self.law.erosion_rate(
-            solver.thickness[nodes].astype(float), np.sqrt(u * u + v * v + w * w),
-            rows[kernels.COSINE, nodes], stress, self.bed_density, nodes,
+            thickness[:count], speed[:count], cosine[:count], stress, self.bed_density, nodes
+        )
+        fields = self._grid.at_node
+        eroded = erosion.erode_bed(
+            nodes, np.asarray(rate, dtype=float), float(dt), self._ratio, fields[SOIL_FIELD],
+            solver.thickness, solver.bed, fields["topographic__elevation"], fields[ERODED_FIELD],
+            depth,
         )  # fmt: skip
-        soil = grid.at_node[SOIL_FIELD]
-        depth = np.minimum(rate * dt, soil[nodes])
-        eroding = depth > 0.0
-        if not np.any(eroding):
-            return
-        nodes, depth = nodes[eroding], depth[eroding]
-        solver.thickness[nodes] += depth * self._ratio
-        solver.bed[nodes] -= depth
-        grid.at_node["topographic__elevation"][nodes] -= depth
-        soil[nodes] -= depth
-        grid.at_node[ERODED_FIELD][nodes] += depth
-        self.volume += float(np.sum(depth)) * self._ratio * self._cell_area
-        self.changed = True
+        if eroded:
+            self.volume += float(np.sum(depth[:eroded])) * self._ratio * self._cell_area
+            self.changed = True
 
 
 class MaterialBudget:
@@ -225,6 +233,16 @@ class MaterialBudget:
         area, summed) times ``bed_density / density``.
         """
         return 0.0 if self._erosion is None else self._erosion.volume
+
+    @property
+    def initial_elevation(self):
+        """``topographic__elevation`` when the component was made, m; None without entrainment.
+
+        With entrainment the bed is lowered during the run; this is the DEM
+        before any erosion (a copy), the one a checkpoint's DEM is checked
+        against. Without, the flow leaves the bed as it is.
+        """
+        return None if self._erosion is None else self._erosion.initial_elevation.copy()
 
     @property
     def bed_density(self):
@@ -271,6 +289,21 @@ class MaterialBudget:
         for name in FLOW_FIELDS:
             grid.at_node[name].fill(0.0)
         return float(np.sum(layer)) * float(grid.dx * grid.dy)
+
+    def _bed_snapshot(self):
+        """The eroded bed for :meth:`snapshot`, or None without entrainment."""
+        return None if self._erosion is None else self._erosion.snapshot()
+
+    def _restore_bed(self, bed):
+        """Put the bed of a :meth:`snapshot` back (before the solver's state is restored)."""
+        if (bed is None) != (self._erosion is None):
+            raise ValueError(
+                "cannot restore a snapshot of a run "
+                f"{'without' if bed is None else 'with'} entrainment into a component "
+                f"{'with' if bed is None else 'without'} it"
+            )
+        if bed is not None:
+            self._erosion.restore(bed)
 
     def _entrainment_metadata(self, units=False):
         """The entrainment law's name and parameters for :attr:`parameters`, or their units.

@@ -15,6 +15,7 @@ from landlab_granularflow import McDougallHungr
 from landlab_granularflow import NumericalInstabilityError
 from landlab_granularflow import Recorder
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow import dataset_to_grid
 from landlab_granularflow import read_run
 from landlab_granularflow import runner
 from landlab_granularflow.bed_erosion import ERODED_FIELD
@@ -22,13 +23,18 @@ from landlab_granularflow.bed_erosion import SOIL_FIELD
 from landlab_granularflow.ensemble.distributions import Uniform
 from landlab_granularflow.ensemble.members import NUMERIC_PARAMETERS
 from landlab_granularflow.ensemble.members import Ensemble
+from landlab_granularflow.io.checkpoint import read_checkpoint
+from landlab_granularflow.io.checkpoint import write_checkpoint
 from landlab_granularflow.model_table import ConfigError
 from landlab_granularflow.model_table import build_component_keywords
+from landlab_granularflow.solver import OPEN
+from landlab_granularflow.solver import erosion
 from tests.helpers import periodic_channel
 from tests.test_bad_input import CONFIG
 from tests.test_bad_input import edited
 from tests.test_bad_input import slope_grid
 from tests.test_bad_input import write_raster
+from tests.test_resume import assert_same_run
 
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
 #: An [entrainment] table for the run file of tests.test_bad_input.
@@ -212,6 +218,35 @@ def fields_after(entrainment, soil, **parameters):
     return grid, flow
 
 
+def test_the_erosion_kernels_list_the_moving_cells_and_stop_at_the_layer():
+    # Nine nodes in two segments, [1, 4) and [6, 8); node 3 is open, node 6 still.
+    segments = np.array([[1, 4], [6, 8]])
+    u = np.array([5.0, 1.0, 0.0, 3.0, 5.0, 5.0, 0.0, 2.0, 5.0])
+    v = np.zeros(9)
+    v[2] = 4.0
+    kind = np.zeros(9, dtype=np.int8)
+    kind[3] = OPEN
+    slope_x, slope_y, cosine = np.full(9, 0.5), np.zeros(9), np.full(9, 0.9)
+    thickness = np.arange(9.0)
+    nodes, moving = np.empty(9, dtype=np.intp), [np.empty(9) for _ in range(4)]
+    count = erosion.moving_cells(segments, u, v, kind, slope_x, slope_y, cosine, thickness,
+                                 nodes, *moving[:3])  # fmt: skip
+    assert count == 3 and nodes[:3].tolist() == [1, 2, 7]
+    assert moving[0][:3].tolist() == [1.0, 2.0, 7.0] and moving[2][:3].tolist() == [0.9] * 3
+    # w = u db/dx: the speeds are sqrt(1 + 0.25), 4 and sqrt(4 + 1) m/s.
+    assert moving[1][:3].tolist() == [math.sqrt(1.25), 4.0, math.sqrt(5.0)]
+    # 0.1 m/s for 0.5 s at node 1, nothing at 2, 1 m/s at 7 stopped by the 0.2 m layer.
+    soil, bed, z, eroded = np.ones(9), np.zeros(9), np.full(9, 10.0), np.zeros(9)
+    soil[7] = 0.2
+    rate = np.array([0.1, 0.0, 1.0])
+    count = erosion.erode_bed(nodes[:3], rate, 0.5, 2.0, soil, thickness, bed, z, eroded,
+                              moving[3])  # fmt: skip
+    assert count == 2 and moving[3][:2].tolist() == [0.05, 0.2]
+    assert thickness[[1, 2, 7]].tolist() == [1.1, 2.0, 7.4]
+    assert eroded[[1, 2, 7]].tolist() == [0.05, 0.0, 0.2] and soil[[1, 7]].tolist() == [0.95, 0.0]
+    assert bed[[1, 7]].tolist() == [-0.05, -0.2] and z[[1, 7]].tolist() == [9.95, 9.8]
+
+
 @pytest.mark.parametrize("law", sorted(LAWS))
 def test_no_erodible_layer_changes_nothing_bitwise(law):
     grid, flow = fields_after(None, 0.0)
@@ -348,6 +383,7 @@ def test_a_recorded_run_keeps_the_eroded_depth_and_the_law(tmp_path):
         grid, basal_friction_angle=15.0, entrainment="shear_stress", bed_density=1800.0,
         **LAWS["shear_stress"],
     )  # fmt: skip
+    z0 = grid.at_node["topographic__elevation"].copy()
     recorder = Recorder(flow, interval=0.5, fields=[*STATE_FIELDS, ERODED_FIELD])
     recorder.run(1.5)
     recorder.to_netcdf(tmp_path / "run.nc")
@@ -356,13 +392,52 @@ def test_a_recorded_run_keeps_the_eroded_depth_and_the_law(tmp_path):
     np.testing.assert_array_equal(ds["final_erosion"].values, eroded)
     np.testing.assert_array_equal(ds["eroded_depth"].values[-1], eroded)  # the last frame
     assert ds["final_erosion"].attrs["units"] == "m"
-    np.testing.assert_array_equal(
-        ds["elevation"].values, grid.at_node["topographic__elevation"].reshape(grid.shape)
-    )
+    # The elevation map is the bed at the start of the recording.
+    np.testing.assert_array_equal(ds["elevation"].values, z0.reshape(grid.shape))
     assert ds.attrs["parameter_entrainment"] == "shear_stress"
     assert ds.attrs["parameter_entrainment_erosion_energy"] == 200.0
     assert ds.attrs["parameter_entrainment_bed_density"] == 1800.0
     assert "entrainment_critical_shear_stress: Pa" in ds.attrs["attribute_units"]
+
+
+def test_the_streamed_file_holds_the_volumes_and_the_erosion_at_every_frame(tmp_path):
+    grid = closed_slope()
+    grid.status_at_node[grid.nodes_at_right_edge] = NodeStatus.FIXED_VALUE  # open down-slope
+    z0 = grid.at_node["topographic__elevation"].reshape(grid.shape).copy()
+    flow = ShallowGranularFlow(
+        grid, basal_friction_angle=10.0, entrainment="hungr", growth_rate=0.02,
+        bed_density=1600.0,
+    )  # fmt: skip
+    released, path = flow.total_volume, tmp_path / "run.nc"
+    with Recorder(flow, interval=0.5, fields=[*STATE_FIELDS, ERODED_FIELD], path=path) as rec:
+        rec.run(2.0)
+        early = read_run(path)  # as a run killed now leaves it
+        eroded_then = grid.at_node[ERODED_FIELD].copy()
+        rec.run(3.0)
+    ds = read_run(path)
+    volume, outflow, entrained = (
+        ds[name].values for name in ("volume", "outflow_volume", "entrained_volume")
+    )
+    assert entrained[-1] == flow.entrained_volume == ds.attrs["entrained_volume"]
+    assert outflow[-1] == flow.volume_outflow and volume[-1] == flow.total_volume
+    assert entrained[0] == outflow[0] == 0.0 and volume[0] == released
+    # Both grow: the bed adds a fifth of the release or more, and some leaves.
+    assert entrained[-1] > 0.2 * released and outflow[-1] > 0.05 * released
+    assert np.all(np.diff(entrained) > 0.0) and np.all(np.diff(outflow) >= 0.0)
+    # released + entrained - outflow = on the grid, at every frame.
+    np.testing.assert_allclose(volume, released + entrained - outflow, rtol=1e-12, atol=0.0)
+    for name in ("volume", "outflow_volume", "entrained_volume"):
+        assert ds[name].dims == ("time",) and ds[name].attrs["units"] == "m3", name
+        np.testing.assert_array_equal(early[name].values, ds[name].values[:5], err_msg=name)
+    # The eroded depth at every frame; the elevation map stays the bed at the start.
+    frames = ds["eroded_depth"].values
+    np.testing.assert_array_equal(frames[4], eroded_then.reshape(grid.shape))
+    np.testing.assert_array_equal(frames[-1], ds["final_erosion"].values)
+    assert np.all(np.diff(frames, axis=0) >= 0.0) and frames[0].max() == 0.0
+    np.testing.assert_array_equal(ds["elevation"].values, z0)
+    np.testing.assert_array_equal(early["elevation"].values, z0)
+    # A grid rebuilt at a frame has that frame's erosion, not the final map.
+    np.testing.assert_array_equal(dataset_to_grid(ds, 4).at_node[ERODED_FIELD], eroded_then)
 
 
 def test_run_files_refuse_entrainment_by_name():
@@ -391,8 +466,70 @@ def test_a_run_file_with_an_entrainment_table(config, tmp_path):
     assert ds.attrs["parameter_entrainment"] == "hungr"
     assert ds.attrs["parameter_entrainment_growth_rate"] == 0.02
     assert float(ds["final_erosion"].max()) > 0.0
-    with pytest.raises(ValueError, match="a run with an .entrainment. table cannot be resumed"):
-        runner.run(config, tmp_path / "out", resume=True)
+
+
+class Interrupted(Exception):
+    """The end of a run interrupted by a test."""
+
+
+def test_an_interrupted_run_with_entrainment_resumes_bit_for_bit(config, tmp_path):
+    edited(config, ("[run]", ENTRAINMENT + "\n[run]"), ("duration = 2.0", "duration = 4.0"),
+           ("output_interval = 1.0", "output_interval = 0.5"))  # fmt: skip
+    whole = runner.run(config, tmp_path / "whole")
+
+    def interrupt(elapsed, duration):
+        if elapsed >= 1.5:  # after the frame and the checkpoint of 1.5 s
+            raise Interrupted
+
+    folder = tmp_path / "out"
+    with pytest.raises(Interrupted):
+        runner.run(config, folder, progress=interrupt)
+    assert read_run(folder / "run.nc")["time"].values.tolist() == [0.0, 0.5, 1.0, 1.5]
+    resumed = runner.run(config, folder, resume=True)
+    assert resumed["resumed_from"] == 1.5
+    reference = read_run(tmp_path / "whole" / "run.nc")
+    assert_same_run(read_run(folder / "run.nc"), reference)
+    for name in ("deposited", "entrained", "outflow", "steps", "runout_length", "max_speed"):
+        assert resumed[name] == whole[name], name
+    # The bed went on eroding after the checkpoint, a third of the release in all.
+    entrained = reference["entrained_volume"].values
+    assert entrained[-1] > entrained[3] > 0.0 and entrained[-1] > 0.3 * whole["released"]
+
+
+def test_a_recorder_resumes_an_entraining_run_from_its_checkpoint(tmp_path):
+    # Frames past the checkpoint on disk, as a run killed between the two leaves them.
+    def made():
+        grid = closed_slope()
+        grid.status_at_node[grid.nodes_at_right_edge] = NodeStatus.FIXED_VALUE
+        return ShallowGranularFlow(
+            grid, basal_friction_angle=10.0, entrainment="hungr", growth_rate=0.02
+        )
+
+    fields, path, checkpoint = [*STATE_FIELDS, ERODED_FIELD], tmp_path / "run.nc", tmp_path / "c.nc"
+    whole = made()
+    with Recorder(whole, interval=0.5, fields=fields, path=tmp_path / "whole.nc") as recorder:
+        recorder.run(4.0)
+    flow = made()
+    recorder = Recorder(flow, interval=0.5, fields=fields, path=path)
+    recorder.run(1.5)
+    write_checkpoint(flow, checkpoint)
+    recorder.run(1.0)
+    again = made()
+    read_checkpoint(again, checkpoint)
+    # The counter of the checkpoint's time (1.5 s), the file's frame of then.
+    assert again.entrained_volume == read_run(path)["entrained_volume"].values[3] > 0.0
+    with Recorder.resume(again, path) as resumed:
+        resumed.run(2.5)
+    assert_same_run(read_run(path), read_run(tmp_path / "whole.nc"))
+    for name in ("topographic__elevation", SOIL_FIELD, ERODED_FIELD, *STATE_FIELDS):
+        np.testing.assert_array_equal(again.grid.at_node[name], whole.grid.at_node[name], name)
+    assert again.entrained_volume == whole.entrained_volume > 15.0  # m3; 51 m3 released
+    assert again.substeps == whole.substeps and whole.volume_outflow > 0.0
+    np.testing.assert_array_equal(again.initial_elevation, whole.initial_elevation)
+    # A checkpoint of a run with entrainment is not one of a run without.
+    plain = ShallowGranularFlow(closed_slope(), basal_friction_angle=10.0)
+    with pytest.raises(ValueError, match="c.nc' is of a run with entrainment, the compo"):
+        read_checkpoint(plain, checkpoint)
 
 
 def test_a_soil_raster_is_the_erodible_layer_and_nodata_none(config):
