@@ -27,8 +27,9 @@ def kernel_sources():
 
     Examples
     --------
-    >>> [path.name for path in kernel_sources()][-1]
-    'scheme.py'
+    >>> names = [path.relative_to(PACKAGE).as_posix() for path in kernel_sources()]
+    >>> names[0], "solver/_kernels.py" in names, "solver/erosion.py" in names
+    ('field_sync.py', True, True)
     """
     return sorted(path for pattern in KERNEL_MODULES for path in PACKAGE.glob(pattern))
 
