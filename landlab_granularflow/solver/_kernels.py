@@ -16,7 +16,7 @@ and of one node lives in small inlined functions, shared by both axes, so
 that each numerical step has exactly one implementation.
 
 How the kernels are put together for compile time (measured with
-``benchmarks/compile.py``; the machine code is the same):
+``benchmarks/compile.py``):
 
 * numba's parallel passes take a time that grows much faster than the
   size of the loop they parallelise (the sweep, with every helper inlined
@@ -27,7 +27,10 @@ How the kernels are put together for compile time (measured with
   Those are compiled without numba's reference counting (``_nrt=False``:
   they allocate nothing), because reference counts of the arrays handed to
   inlined helpers would leave calls inside the inner loops, and LLVM does
-  not vectorise a loop that calls a function.
+  not vectorise a loop that calls a function. They are also compiled as
+  numba compiles the body of a parallel loop, which it does not do for the
+  functions that body calls (``_PART``): array arguments ``noalias`` and
+  numpy's error model (see the rules for speed below).
 * Helpers of scalars alone are compiled once and inlined by LLVM
   (``forceinline=True``) rather than inlined by numba at every call site,
   where each copy is typed and optimised again. Helpers that take arrays
@@ -79,13 +82,32 @@ results are bitwise those of plain scalar loops:
   4 KiB would fall on the same cache sets and evict one another. Their rows
   are longer than the number of nodes; the kernels index nodes only, so a
   shape ``(rows, n_nodes)`` below means at least ``n_nodes`` columns.
-* No ``fastmath``: NaN checks keep their meaning.
+* **Functions that hold inner loops and are not a parallel loop's body
+  are compiled with ``noalias`` array arguments and numpy's error model**
+  (``_PART``), as numba compiles a parallel loop's body. Without
+  ``noalias`` LLVM must check at run time that no array a loop writes
+  overlaps one it reads, and declines to vectorise a loop that needs more
+  than a few checks ("too many memory checks needed": the face loops, which
+  write six flux rows and read some twenty arrays, ran scalar and the sweep
+  took 1.6 times as long). With Python's error model each division by a
+  value that is not loop-invariant tests for zero and raises, an early exit
+  from the loop that LLVM does not vectorise either (the rates of change,
+  divided by ``1 + x d`` in :func:`_metric_fit`). The callers must not pass
+  an array they write as another argument. LLVM says which loops it
+  vectorises and why not: ``llvmlite.binding.set_option("",
+  "-pass-remarks-missed=loop-vectorize")`` (and ``-pass-remarks-analysis``)
+  before compiling the function alone, or count the ``vector.body`` blocks
+  of its ``inspect_llvm``.
+* No ``fastmath``: NaN checks keep their meaning. ``math.exp`` and
+  ``math.sqrt`` vectorise without it (LLVM calls the scalar function for
+  each lane where it has no vector one, with the same results).
 """
 
 import math
 
 import numba as nb
 import numpy as np
+from numba.core import compiler
 
 from .region import segment_bounds
 
@@ -116,6 +138,28 @@ N_PREDICTED_ROWS = 6
 
 _JIT = {"cache": True, "nogil": True}
 _PAR = {"cache": True, "nogil": True, "parallel": True}
+
+
+class _NoAliasCompiler(compiler.Compiler):
+    """Numba's compiler, with every array argument marked ``noalias`` for LLVM.
+
+    Numba marks the arrays of a parallel loop's body so, but not those of a
+    function it calls. Without the mark LLVM must check at run time that no
+    array the loop writes overlaps one it reads, and it declines to
+    vectorise a loop that needs more checks than a few (see the module
+    docstring). Only for functions whose callers never pass an array they
+    write as another argument: the mark promises LLVM that they do not.
+    """
+
+    def __init__(self, typingctx, targetctx, library, args, return_type, flags, locals):
+        flags = flags.copy()
+        flags.noalias = True
+        super().__init__(typingctx, targetctx, library, args, return_type, flags, locals)
+
+
+#: The functions that a parallel loop calls once per band or segment,
+#: compiled as numba compiles the loop's body (see the module docstring).
+_PART = {"_nrt": False, "error_model": "numpy", "pipeline_class": _NoAliasCompiler, **_JIT}
 
 #: Unsigned zero and one, for index arithmetic (see the module docstring).
 _ZERO = np.uintp(0)
@@ -759,7 +803,7 @@ def sweep(
         band_outflow[band] = outflow
 
 
-@nb.njit(_nrt=False, **_JIT)
+@nb.njit(**_PART)
 def _sweep_band(
     band, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
     face_gravity_y, face_nu_x, face_nu_y, static, film, centripetal, seed_form, wb,
@@ -943,7 +987,7 @@ def velocity_gradients(
         _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients)
 
 
-@nb.njit(_nrt=False, **_JIT)
+@nb.njit(**_PART)
 def _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients):
     """The velocity gradients of the nodes ``first <= i < stop`` (see
     :func:`velocity_gradients`).
@@ -1225,7 +1269,7 @@ def mark_static(
     return count
 
 
-@nb.njit(_nrt=False, **_JIT)
+@nb.njit(**_PART)
 def _mark_range(
     first, stop, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
     face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, previous,
