@@ -172,6 +172,9 @@ _ONE = np.uintp(1)
 STATIC, PUSHES_UP, PUSHES_DOWN = 1, 2, 4
 Y_FLAGS = 2
 RESTING, STOPPED = 32, 64
+#: A bit that :func:`_mark_range` sets and clears again: the node is to be
+#: tested.
+_TESTED = 128
 
 
 @nb.njit(forceinline=True, **_JIT)
@@ -1281,41 +1284,47 @@ def _mark_range(
     A function of its own, called once per segment from the parallel loop,
     for compile time (see the module docstring).
     """
+    # Two passes. The first flags every node as if friction did not hold it
+    # and marks those at rest that it may hold (_TESTED); it has no branches,
+    # so that it vectorises. The second tests the marked nodes alone: most
+    # nodes of a flow move, and most of the region's halo is dry.
+    for i in range(first, stop):
+        h = thickness[i]
+        slow = _slow(i, u, v, terrain, static_friction, dt)
+        resting = (kind[i] == ACTIVE) & (h > film) & slow
+        stopped = (h > film) & (u[i] == 0.0) & (v[i] == 0.0)
+        flags_x = _face_flags(
+            i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x, face_nu_x,
+            static_friction, wb,
+        )  # fmt: skip
+        flags_y = _face_flags(
+            i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y, face_nu_y,
+            static_friction, wb,
+        )  # fmt: skip
+        tested = resting & _eligible(slow, previous[i])
+        flags = (
+            (RESTING if resting else 0) | (STOPPED if stopped else 0) | flags_x
+            | (flags_y << Y_FLAGS) | (_TESTED if tested else 0)
+        )  # fmt: skip
+        # Dry nodes hold nothing, and the faces above them need no flags
+        # (see _face_flux: a dry side is never pushed into).
+        static[i] = 0 if h <= 0.0 else flags
     count = 0
     for i in range(first, stop):
-        # Dry nodes hold nothing, and the faces above them need no flags
-        # (see _face_flux: a dry side is never pushed into). Most of the
-        # region's halo is dry, and this loop is not vectorised anyway.
-        if thickness[i] <= 0.0:
-            static[i] = 0
+        flags = static[i]
+        if (flags & _TESTED) == 0:
             continue
-        slow = _slow(i, u, v, terrain, static_friction, dt)
-        resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
-        stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
-        rest = (RESTING if resting else 0) | (STOPPED if stopped else 0)
-        if not (resting and _eligible(slow, previous[i])):
-            # Not static: only the flags of the faces above it are needed.
-            flags_x = _face_flags(
-                i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x,
-                face_nu_x, static_friction, wb,
-            )  # fmt: skip
-            flags_y = _face_flags(
-                i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y,
-                face_nu_y, static_friction, wb,
-            )  # fmt: skip
-            static[i] = rest | flags_x | (flags_y << Y_FLAGS)
-            continue
-        yields_x, a_x, flags_x = _axis_drive(
+        yields_x, a_x, _ = _axis_drive(
             i, _ONE, dx, thickness, u, v, u, kx, kind, terrain, GRAVITY_X, bed,
             face_gravity_x, face_nu_x, static_friction, k_rest, film, dt, previous, wb,
         )  # fmt: skip
-        yields_y, a_y, flags_y = _axis_drive(
+        yields_y, a_y, _ = _axis_drive(
             i, nc, dy, thickness, u, v, v, ky, kind, terrain, GRAVITY_Y, bed,
             face_gravity_y, face_nu_y, static_friction, k_rest, film, dt, previous, wb,
         )  # fmt: skip
         holds = math.hypot(a_x, a_y) <= static_friction[i] * terrain[NORMAL_GRAVITY, i]
         is_static = holds & (not yields_x) & (not yields_y)
-        static[i] = (STATIC if is_static else 0) | rest | flags_x | (flags_y << Y_FLAGS)
+        static[i] = (STATIC if is_static else 0) | (flags & (_TESTED - 1))
         count += is_static
     return count
 
