@@ -98,9 +98,13 @@ results are bitwise those of plain scalar loops:
   "-pass-remarks-missed=loop-vectorize")`` (and ``-pass-remarks-analysis``)
   before compiling the function alone, or count the ``vector.body`` blocks
   of its ``inspect_llvm``.
-* No ``fastmath``: NaN checks keep their meaning. ``math.exp`` and
-  ``math.sqrt`` vectorise without it (LLVM calls the scalar function for
-  each lane where it has no vector one, with the same results).
+* **No calls of the exponential in a long loop body**: without a vector
+  math library numba's ``math.exp`` is a call of the C library's ``exp``
+  for each lane, some 7 ns a node, more than the rest of the rates of change
+  (``math.sqrt`` becomes the square-root instruction). The metric factor's
+  exponential has a loop of its own that calls it only where its argument is
+  not zero (``exp(-0) = 1`` exactly), between two loops that vectorise.
+* No ``fastmath``: NaN checks keep their meaning.
 """
 
 import math
@@ -387,6 +391,10 @@ BAND_ROWS = 16
 #: Slots of the slope scratch of a band (four slopes each, see
 #: :func:`_slopes`): x-slopes of the current row, y-slopes of two rows.
 _X_SLOPES, _Y_SLOPES, _OTHER_Y_SLOPES = 0, 4, 8
+#: Rows of the slope scratch that hold the turn ``x`` of the metric term of
+#: the current row's nodes and its factor ``exp(-x^2)`` (see
+#: :func:`_metric_fit`).
+_TURN, _BEND_FIT = 12, 13
 #: Slots of the flux scratch of a band (the six values of :func:`_face_flux`
 #: each): x-faces of the current row, y-faces below and above.
 _X_FLUXES, _Y_FLUXES, _OTHER_Y_FLUXES = 0, 6, 12
@@ -397,7 +405,7 @@ _SPEED = 5
 def scratch_shapes(n_rows, n_cols):
     """Shapes of the slope and flux scratch arrays of :func:`sweep`."""
     n_bands = -(-n_rows // BAND_ROWS)
-    return (n_bands, 12, n_cols), (n_bands, 18, n_cols)
+    return (n_bands, 14, n_cols), (n_bands, 18, n_cols)
 
 
 def band_count(n_rows):
@@ -546,7 +554,37 @@ def _row_max(fluxes, band, slot, lo, hi):
 
 
 @nb.njit(forceinline=True, **_JIT)
-def _metric_fit(kappa, metric_x, metric_y, u, v, dx, dy, h, inflow):
+def _crossing(u, v, dx, dy):
+    """``|u_x| / dx + |u_y| / dy``, the rate at which the flow crosses a cell (1/s)."""
+    return abs(u) / dx + abs(v) / dy
+
+
+@nb.njit(inline="always", **_JIT)
+def _curvature(i, u, v, terrain):
+    """``kappa``, the normal curvature of the bed along the velocity ``(u, v)`` at ``i``."""
+    return (
+        u * u * terrain[HESSIAN_XX, i]
+        + 2.0 * u * v * terrain[HESSIAN_XY, i]
+        + v * v * terrain[HESSIAN_YY, i]
+    )
+
+
+@nb.njit(forceinline=True, **_JIT)
+def _metric_turn(kappa, metric_x, metric_y, u, v, dx, dy):
+    """The turn ``x = lambda l`` of the velocity across a cell (see :func:`_metric_fit`)."""
+    along = -kappa * (metric_x * u + metric_y * v)
+    rate = (u * u + v * v) * _crossing(u, v, dx, dy)
+    return along / rate if rate > 0.0 else 0.0
+
+
+@nb.njit(forceinline=True, **_JIT)
+def _bend_fit(x):
+    """``d = exp(-x^2)`` (see :func:`_metric_fit`); 1 without a call where ``x`` is zero."""
+    return math.exp(-x * x) if x != 0.0 else 1.0
+
+
+@nb.njit(forceinline=True, **_JIT)
+def _metric_fit(x, bend_fit, u, v, dx, dy, h, inflow):
     """Factor of the metric term where the bed breaks within a cell.
 
     The metric term ``-kappa c^2 s`` turns the velocity of material that
@@ -586,12 +624,14 @@ def _metric_fit(kappa, metric_x, metric_y, u, v, dx, dy, h, inflow):
     ``inflow`` (m/s: the volume that enters per unit area and time) over
     the rate ``h (|u_x| / dx + |u_y| / dy)`` at which the outflow replaces
     its content, which is 1 in steady flow.
+
+    ``x`` is the turn (:func:`_metric_turn`), ``bend_fit`` its ``d``
+    (:func:`_bend_fit`): the sweep computes them in loops of their own, so
+    that the loop of the rates of change vectorises (the exponential is a
+    call) and the exponential is called only where the flow turns at all.
     """
-    crossing = abs(u) / dx + abs(v) / dy
-    along = -kappa * (metric_x * u + metric_y * v)
-    rate = (u * u + v * v) * crossing
-    x = along / rate if rate > 0.0 else 0.0
-    fit = math.exp(-x * x)
+    crossing = _crossing(u, v, dx, dy)
+    fit = bend_fit
     arriving = min(inflow / (h * crossing), 1.0) if h * crossing > 0.0 else 1.0
     return fit * arriving / (1.0 + x * fit) if x > 0.0 else fit
 
@@ -608,7 +648,8 @@ def _rates_of_row(
     :class:`landlab_granularflow.terrain.Terrain`); the fluxes of the row's
     x-faces and of the y-faces below and above it are in the band's flux
     slots, the slopes of its nodes in the slope slots (for the bed step of
-    the hydrostatic reconstruction).
+    the hydrostatic reconstruction); the rows :data:`_TURN` and
+    :data:`_BEND_FIT` of the slope scratch are its own.
 
     Writes the rates ``dH/dt``, ``dq_x/dt`` and ``dq_y/dt`` into the
     thickness and momentum rows of ``predicted`` (see
@@ -620,6 +661,16 @@ def _rates_of_row(
     step, which is chosen from the wave speeds of the same sweep.
     """
     start = np.uintp(row) * nc
+    # The turns of the metric term and their factors exp(-x^2) first, in
+    # loops of their own (see _metric_fit).
+    for col in range(lo, hi):
+        i = start + col
+        slopes[band, _TURN, col] = _metric_turn(
+            _curvature(i, u[i], v[i], terrain), terrain[METRIC_X, i], terrain[METRIC_Y, i],
+            u[i], v[i], dx, dy,
+        )  # fmt: skip
+    for col in range(lo, hi):
+        slopes[band, _BEND_FIT, col] = _bend_fit(slopes[band, _TURN, col])
     for col in range(lo, hi):
         i = start + col
         west = col - _ONE
@@ -651,11 +702,7 @@ def _rates_of_row(
 
         ui = u[i]
         vi = v[i]
-        kappa = (
-            ui * ui * terrain[HESSIAN_XX, i]
-            + 2.0 * ui * vi * terrain[HESSIAN_XY, i]
-            + vi * vi * terrain[HESSIAN_YY, i]
-        )
+        kappa = _curvature(i, ui, vi, terrain)
         acc_x = (
             terrain[INVERSE_METRIC_XX, i] * force_x
             + terrain[INVERSE_METRIC_XY, i] * force_y
@@ -673,7 +720,7 @@ def _rates_of_row(
             max(fluxes[band, south_slot, col], 0.0) - min(fluxes[band, north_slot, col], 0.0)
         ) / dy
         fit = _metric_fit(
-            kappa, terrain[METRIC_X, i], terrain[METRIC_Y, i], ui, vi, dx, dy, h, inflow
+            slopes[band, _TURN, col], slopes[band, _BEND_FIT, col], ui, vi, dx, dy, h, inflow
         )
         acc_x = acc_x - fit * kappa * h * terrain[METRIC_X, i] if wet else acc_x
         acc_y = acc_y - fit * kappa * h * terrain[METRIC_Y, i] if wet else acc_y
