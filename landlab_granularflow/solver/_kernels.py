@@ -16,7 +16,7 @@ and of one node lives in small inlined functions, shared by both axes, so
 that each numerical step has exactly one implementation.
 
 How the kernels are put together for compile time (measured with
-``benchmarks/compile.py``; the machine code is the same):
+``benchmarks/compile.py``):
 
 * numba's parallel passes take a time that grows much faster than the
   size of the loop they parallelise (the sweep, with every helper inlined
@@ -27,7 +27,10 @@ How the kernels are put together for compile time (measured with
   Those are compiled without numba's reference counting (``_nrt=False``:
   they allocate nothing), because reference counts of the arrays handed to
   inlined helpers would leave calls inside the inner loops, and LLVM does
-  not vectorise a loop that calls a function.
+  not vectorise a loop that calls a function. They are also compiled as
+  numba compiles the body of a parallel loop, which it does not do for the
+  functions that body calls (``_PART``): array arguments ``noalias`` and
+  numpy's error model (see the rules for speed below).
 * Helpers of scalars alone are compiled once and inlined by LLVM
   (``forceinline=True``) rather than inlined by numba at every call site,
   where each copy is typed and optimised again. Helpers that take arrays
@@ -79,6 +82,28 @@ results are bitwise those of plain scalar loops:
   4 KiB would fall on the same cache sets and evict one another. Their rows
   are longer than the number of nodes; the kernels index nodes only, so a
   shape ``(rows, n_nodes)`` below means at least ``n_nodes`` columns.
+* **Functions that hold inner loops and are not a parallel loop's body
+  are compiled with ``noalias`` array arguments and numpy's error model**
+  (``_PART``), as numba compiles a parallel loop's body. Without
+  ``noalias`` LLVM must check at run time that no array a loop writes
+  overlaps one it reads, and declines to vectorise a loop that needs more
+  than a few checks ("too many memory checks needed": the face loops, which
+  write six flux rows and read some twenty arrays, ran scalar and the sweep
+  took 1.6 times as long). With Python's error model each division by a
+  value that is not loop-invariant tests for zero and raises, an early exit
+  from the loop that LLVM does not vectorise either (the rates of change,
+  divided by ``1 + x d`` in :func:`_metric_fit`). The callers must not pass
+  an array they write as another argument. LLVM says which loops it
+  vectorises and why not: ``llvmlite.binding.set_option("",
+  "-pass-remarks-missed=loop-vectorize")`` (and ``-pass-remarks-analysis``)
+  before compiling the function alone, or count the ``vector.body`` blocks
+  of its ``inspect_llvm``.
+* **No calls of the exponential in a long loop body**: without a vector
+  math library numba's ``math.exp`` is a call of the C library's ``exp``
+  for each lane, some 7 ns a node, more than the rest of the rates of change
+  (``math.sqrt`` becomes the square-root instruction). The metric factor's
+  exponential has a loop of its own that calls it only where its argument is
+  not zero (``exp(-0) = 1`` exactly), between two loops that vectorise.
 * No ``fastmath``: NaN checks keep their meaning.
 """
 
@@ -86,6 +111,7 @@ import math
 
 import numba as nb
 import numpy as np
+from numba.core import compiler
 
 from .region import segment_bounds
 
@@ -117,6 +143,28 @@ N_PREDICTED_ROWS = 6
 _JIT = {"cache": True, "nogil": True}
 _PAR = {"cache": True, "nogil": True, "parallel": True}
 
+
+class _NoAliasCompiler(compiler.Compiler):
+    """Numba's compiler, with every array argument marked ``noalias`` for LLVM.
+
+    Numba marks the arrays of a parallel loop's body so, but not those of a
+    function it calls. Without the mark LLVM must check at run time that no
+    array the loop writes overlaps one it reads, and it declines to
+    vectorise a loop that needs more checks than a few (see the module
+    docstring). Only for functions whose callers never pass an array they
+    write as another argument: the mark promises LLVM that they do not.
+    """
+
+    def __init__(self, typingctx, targetctx, library, args, return_type, flags, locals):
+        flags = flags.copy()
+        flags.noalias = True
+        super().__init__(typingctx, targetctx, library, args, return_type, flags, locals)
+
+
+#: The functions that a parallel loop calls once per band or segment,
+#: compiled as numba compiles the loop's body (see the module docstring).
+_PART = {"_nrt": False, "error_model": "numpy", "pipeline_class": _NoAliasCompiler, **_JIT}
+
 #: Unsigned zero and one, for index arithmetic (see the module docstring).
 _ZERO = np.uintp(0)
 _ONE = np.uintp(1)
@@ -128,6 +176,9 @@ _ONE = np.uintp(1)
 STATIC, PUSHES_UP, PUSHES_DOWN = 1, 2, 4
 Y_FLAGS = 2
 RESTING, STOPPED = 32, 64
+#: A bit that :func:`_mark_range` sets and clears again: the node is to be
+#: tested.
+_TESTED = 128
 
 
 @nb.njit(forceinline=True, **_JIT)
@@ -340,6 +391,10 @@ BAND_ROWS = 16
 #: Slots of the slope scratch of a band (four slopes each, see
 #: :func:`_slopes`): x-slopes of the current row, y-slopes of two rows.
 _X_SLOPES, _Y_SLOPES, _OTHER_Y_SLOPES = 0, 4, 8
+#: Rows of the slope scratch that hold the turn ``x`` of the metric term of
+#: the current row's nodes and its factor ``exp(-x^2)`` (see
+#: :func:`_metric_fit`).
+_TURN, _BEND_FIT = 12, 13
 #: Slots of the flux scratch of a band (the six values of :func:`_face_flux`
 #: each): x-faces of the current row, y-faces below and above.
 _X_FLUXES, _Y_FLUXES, _OTHER_Y_FLUXES = 0, 6, 12
@@ -350,7 +405,7 @@ _SPEED = 5
 def scratch_shapes(n_rows, n_cols):
     """Shapes of the slope and flux scratch arrays of :func:`sweep`."""
     n_bands = -(-n_rows // BAND_ROWS)
-    return (n_bands, 12, n_cols), (n_bands, 18, n_cols)
+    return (n_bands, 14, n_cols), (n_bands, 18, n_cols)
 
 
 def band_count(n_rows):
@@ -499,7 +554,37 @@ def _row_max(fluxes, band, slot, lo, hi):
 
 
 @nb.njit(forceinline=True, **_JIT)
-def _metric_fit(kappa, metric_x, metric_y, u, v, dx, dy, h, inflow):
+def _crossing(u, v, dx, dy):
+    """``|u_x| / dx + |u_y| / dy``, the rate at which the flow crosses a cell (1/s)."""
+    return abs(u) / dx + abs(v) / dy
+
+
+@nb.njit(inline="always", **_JIT)
+def _curvature(i, u, v, terrain):
+    """``kappa``, the normal curvature of the bed along the velocity ``(u, v)`` at ``i``."""
+    return (
+        u * u * terrain[HESSIAN_XX, i]
+        + 2.0 * u * v * terrain[HESSIAN_XY, i]
+        + v * v * terrain[HESSIAN_YY, i]
+    )
+
+
+@nb.njit(forceinline=True, **_JIT)
+def _metric_turn(kappa, metric_x, metric_y, u, v, dx, dy):
+    """The turn ``x = lambda l`` of the velocity across a cell (see :func:`_metric_fit`)."""
+    along = -kappa * (metric_x * u + metric_y * v)
+    rate = (u * u + v * v) * _crossing(u, v, dx, dy)
+    return along / rate if rate > 0.0 else 0.0
+
+
+@nb.njit(forceinline=True, **_JIT)
+def _bend_fit(x):
+    """``d = exp(-x^2)`` (see :func:`_metric_fit`); 1 without a call where ``x`` is zero."""
+    return math.exp(-x * x) if x != 0.0 else 1.0
+
+
+@nb.njit(forceinline=True, **_JIT)
+def _metric_fit(x, bend_fit, u, v, dx, dy, h, inflow):
     """Factor of the metric term where the bed breaks within a cell.
 
     The metric term ``-kappa c^2 s`` turns the velocity of material that
@@ -539,12 +624,14 @@ def _metric_fit(kappa, metric_x, metric_y, u, v, dx, dy, h, inflow):
     ``inflow`` (m/s: the volume that enters per unit area and time) over
     the rate ``h (|u_x| / dx + |u_y| / dy)`` at which the outflow replaces
     its content, which is 1 in steady flow.
+
+    ``x`` is the turn (:func:`_metric_turn`), ``bend_fit`` its ``d``
+    (:func:`_bend_fit`): the sweep computes them in loops of their own, so
+    that the loop of the rates of change vectorises (the exponential is a
+    call) and the exponential is called only where the flow turns at all.
     """
-    crossing = abs(u) / dx + abs(v) / dy
-    along = -kappa * (metric_x * u + metric_y * v)
-    rate = (u * u + v * v) * crossing
-    x = along / rate if rate > 0.0 else 0.0
-    fit = math.exp(-x * x)
+    crossing = _crossing(u, v, dx, dy)
+    fit = bend_fit
     arriving = min(inflow / (h * crossing), 1.0) if h * crossing > 0.0 else 1.0
     return fit * arriving / (1.0 + x * fit) if x > 0.0 else fit
 
@@ -561,7 +648,8 @@ def _rates_of_row(
     :class:`landlab_granularflow.terrain.Terrain`); the fluxes of the row's
     x-faces and of the y-faces below and above it are in the band's flux
     slots, the slopes of its nodes in the slope slots (for the bed step of
-    the hydrostatic reconstruction).
+    the hydrostatic reconstruction); the rows :data:`_TURN` and
+    :data:`_BEND_FIT` of the slope scratch are its own.
 
     Writes the rates ``dH/dt``, ``dq_x/dt`` and ``dq_y/dt`` into the
     thickness and momentum rows of ``predicted`` (see
@@ -573,6 +661,16 @@ def _rates_of_row(
     step, which is chosen from the wave speeds of the same sweep.
     """
     start = np.uintp(row) * nc
+    # The turns of the metric term and their factors exp(-x^2) first, in
+    # loops of their own (see _metric_fit).
+    for col in range(lo, hi):
+        i = start + col
+        slopes[band, _TURN, col] = _metric_turn(
+            _curvature(i, u[i], v[i], terrain), terrain[METRIC_X, i], terrain[METRIC_Y, i],
+            u[i], v[i], dx, dy,
+        )  # fmt: skip
+    for col in range(lo, hi):
+        slopes[band, _BEND_FIT, col] = _bend_fit(slopes[band, _TURN, col])
     for col in range(lo, hi):
         i = start + col
         west = col - _ONE
@@ -604,11 +702,7 @@ def _rates_of_row(
 
         ui = u[i]
         vi = v[i]
-        kappa = (
-            ui * ui * terrain[HESSIAN_XX, i]
-            + 2.0 * ui * vi * terrain[HESSIAN_XY, i]
-            + vi * vi * terrain[HESSIAN_YY, i]
-        )
+        kappa = _curvature(i, ui, vi, terrain)
         acc_x = (
             terrain[INVERSE_METRIC_XX, i] * force_x
             + terrain[INVERSE_METRIC_XY, i] * force_y
@@ -626,7 +720,7 @@ def _rates_of_row(
             max(fluxes[band, south_slot, col], 0.0) - min(fluxes[band, north_slot, col], 0.0)
         ) / dy
         fit = _metric_fit(
-            kappa, terrain[METRIC_X, i], terrain[METRIC_Y, i], ui, vi, dx, dy, h, inflow
+            slopes[band, _TURN, col], slopes[band, _BEND_FIT, col], ui, vi, dx, dy, h, inflow
         )
         acc_x = acc_x - fit * kappa * h * terrain[METRIC_X, i] if wet else acc_x
         acc_y = acc_y - fit * kappa * h * terrain[METRIC_Y, i] if wet else acc_y
@@ -759,7 +853,7 @@ def sweep(
         band_outflow[band] = outflow
 
 
-@nb.njit(_nrt=False, **_JIT)
+@nb.njit(**_PART)
 def _sweep_band(
     band, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
     face_gravity_y, face_nu_x, face_nu_y, static, film, centripetal, seed_form, wb,
@@ -943,7 +1037,7 @@ def velocity_gradients(
         _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients)
 
 
-@nb.njit(_nrt=False, **_JIT)
+@nb.njit(**_PART)
 def _gradients_of_range(first, stop, nc, dx, dy, thickness, u, v, kind, film, shear, gradients):
     """The velocity gradients of the nodes ``first <= i < stop`` (see
     :func:`velocity_gradients`).
@@ -1225,7 +1319,7 @@ def mark_static(
     return count
 
 
-@nb.njit(_nrt=False, **_JIT)
+@nb.njit(**_PART)
 def _mark_range(
     first, stop, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
     face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, previous,
@@ -1237,41 +1331,47 @@ def _mark_range(
     A function of its own, called once per segment from the parallel loop,
     for compile time (see the module docstring).
     """
+    # Two passes. The first flags every node as if friction did not hold it
+    # and marks those at rest that it may hold (_TESTED); it has no branches,
+    # so that it vectorises. The second tests the marked nodes alone: most
+    # nodes of a flow move, and most of the region's halo is dry.
+    for i in range(first, stop):
+        h = thickness[i]
+        slow = _slow(i, u, v, terrain, static_friction, dt)
+        resting = (kind[i] == ACTIVE) & (h > film) & slow
+        stopped = (h > film) & (u[i] == 0.0) & (v[i] == 0.0)
+        flags_x = _face_flags(
+            i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x, face_nu_x,
+            static_friction, wb,
+        )  # fmt: skip
+        flags_y = _face_flags(
+            i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y, face_nu_y,
+            static_friction, wb,
+        )  # fmt: skip
+        tested = resting & _eligible(slow, previous[i])
+        flags = (
+            (RESTING if resting else 0) | (STOPPED if stopped else 0) | flags_x
+            | (flags_y << Y_FLAGS) | (_TESTED if tested else 0)
+        )  # fmt: skip
+        # Dry nodes hold nothing, and the faces above them need no flags
+        # (see _face_flux: a dry side is never pushed into).
+        static[i] = 0 if h <= 0.0 else flags
     count = 0
     for i in range(first, stop):
-        # Dry nodes hold nothing, and the faces above them need no flags
-        # (see _face_flux: a dry side is never pushed into). Most of the
-        # region's halo is dry, and this loop is not vectorised anyway.
-        if thickness[i] <= 0.0:
-            static[i] = 0
+        flags = static[i]
+        if (flags & _TESTED) == 0:
             continue
-        slow = _slow(i, u, v, terrain, static_friction, dt)
-        resting = (kind[i] == ACTIVE) & (thickness[i] > film) & slow
-        stopped = (thickness[i] > film) & (u[i] == 0.0) & (v[i] == 0.0)
-        rest = (RESTING if resting else 0) | (STOPPED if stopped else 0)
-        if not (resting and _eligible(slow, previous[i])):
-            # Not static: only the flags of the faces above it are needed.
-            flags_x = _face_flags(
-                i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x,
-                face_nu_x, static_friction, wb,
-            )  # fmt: skip
-            flags_y = _face_flags(
-                i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y,
-                face_nu_y, static_friction, wb,
-            )  # fmt: skip
-            static[i] = rest | flags_x | (flags_y << Y_FLAGS)
-            continue
-        yields_x, a_x, flags_x = _axis_drive(
+        yields_x, a_x, _ = _axis_drive(
             i, _ONE, dx, thickness, u, v, u, kx, kind, terrain, GRAVITY_X, bed,
             face_gravity_x, face_nu_x, static_friction, k_rest, film, dt, previous, wb,
         )  # fmt: skip
-        yields_y, a_y, flags_y = _axis_drive(
+        yields_y, a_y, _ = _axis_drive(
             i, nc, dy, thickness, u, v, v, ky, kind, terrain, GRAVITY_Y, bed,
             face_gravity_y, face_nu_y, static_friction, k_rest, film, dt, previous, wb,
         )  # fmt: skip
         holds = math.hypot(a_x, a_y) <= static_friction[i] * terrain[NORMAL_GRAVITY, i]
         is_static = holds & (not yields_x) & (not yields_y)
-        static[i] = (STATIC if is_static else 0) | rest | flags_x | (flags_y << Y_FLAGS)
+        static[i] = (STATIC if is_static else 0) | (flags & (_TESTED - 1))
         count += is_static
     return count
 
