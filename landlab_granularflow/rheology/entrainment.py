@@ -27,31 +27,10 @@ from ._selectable import Selectable
 from .parameters import DeclaredParameters
 from .parameters import Parameter
 from .parameters import check_map_sizes
+from .parameters import non_negative_values
 from .parameters import optional
 from .parameters import positive_values
 from .parameters import refuse_unknown
-
-
-def non_negative_values(value, name):
-    """Finite numbers >= 0, one or one per node, as a 1-d float array.
-
-    Examples
-    --------
-    >>> non_negative_values(0, "growth_rate")
-    array([0.])
-    >>> non_negative_values(-0.01, "growth_rate")
-    Traceback (most recent call last):
-    ...
-    ValueError: growth_rate must be a number >= 0 or one per node (got -0.01)
-    """
-    try:
-        values = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
-    except (TypeError, ValueError):
-        values = np.empty(0)
-    if values.size == 0 or not np.all(np.isfinite(values) & (values >= 0.0)):
-        raise ValueError(f"{name} must be a number >= 0 or one per node (got {value!r})")
-    return values
-
 
 #: Density of the erodible bed; None stands for the flow's density.
 BED_DENSITY = Parameter(

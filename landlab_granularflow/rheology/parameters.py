@@ -279,12 +279,32 @@ def positive_values(value, name):
     >>> positive_values([1, 2], "xi")
     array([1., 2.])
     """
+    return _values_per_node(value, name, lambda values: values > 0.0, "a positive number")
+
+
+def non_negative_values(value, name):
+    """Finite numbers >= 0, one or one per node, as a 1-d float array.
+
+    Examples
+    --------
+    >>> non_negative_values(0, "growth_rate")
+    array([0.])
+    >>> non_negative_values(-0.01, "growth_rate")
+    Traceback (most recent call last):
+    ...
+    ValueError: growth_rate must be a number >= 0 or one per node (got -0.01)
+    """
+    return _values_per_node(value, name, lambda values: values >= 0.0, "a number >= 0")
+
+
+def _values_per_node(value, name, accepted, what):
+    """``value`` as a 1-d float array of finite numbers that ``accepted`` holds for."""
     try:
         values = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
     except (TypeError, ValueError):
         values = np.empty(0)
-    if values.size == 0 or not np.all(np.isfinite(values) & (values > 0.0)):
-        raise ValueError(f"{name} must be a positive number or one per node (got {value!r})")
+    if values.size == 0 or not np.all(np.isfinite(values) & accepted(values)):
+        raise ValueError(f"{name} must be {what} or one per node (got {value!r})")
     return values
 
 
