@@ -143,7 +143,7 @@ class BedErosion:
         changed the layer in between).
         """
         check_soil_depth(self._grid)
-        self._kept = (self.volume, *(self._grid.at_node[name].copy() for name in BED_FIELDS))
+        self._kept = self.snapshot()
 
     def undo(self):
         """Put the bed back as :meth:`begin` found it, after a call that broke down.
@@ -151,10 +151,7 @@ class BedErosion:
         The fields of the flow keep the state at the start of such a call;
         the bed goes back with them, so that mass stays conserved.
         """
-        self.volume, *kept = self._kept
-        for name, values in zip(BED_FIELDS, kept, strict=True):
-            self._grid.at_node[name][:] = values
-        self.changed = False
+        self.restore(self._kept)
 
     def __call__(self, solver, dt):
         """Erode the bed under the moving cells of ``solver`` for a step of ``dt`` s.

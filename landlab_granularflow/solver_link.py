@@ -133,9 +133,7 @@ class SolverLink:
         kind = _terrain.node_kinds(self._grid)
         solver.set_geometry(kind, self._build_terrain(kind))
         solver.restore(state, last_step, came_to_rest=came_to_rest)
-        z = self._grid.at_node["topographic__elevation"]
-        self._geometry_key = (self._grid.bc_set_code, z.copy())
-        self._relief = self._drop_height(kind)
+        self._remember_geometry(kind)
         self._store_everything = True
         self._erosion.changed = False
 
@@ -206,11 +204,16 @@ class SolverLink:
                 )
             else:
                 self.solver.set_geometry(kind, terrain)
-            self._geometry_key = (grid.bc_set_code, z.copy())
+            self._remember_geometry(kind)
             self._synced = False
-            self._relief = self._drop_height(kind)
         self._load_state()
         return self.solver
+
+    def _remember_geometry(self, kind):
+        """Note the DEM and statuses the solver's geometry was built for, and their relief."""
+        z = self._grid.at_node["topographic__elevation"]
+        self._geometry_key = (self._grid.bc_set_code, z.copy())
+        self._relief = self._drop_height(kind)
 
     def _drop_height(self, kind):
         """Largest fall (m) the terrain offers: the relief of the bed and, on a
