@@ -24,7 +24,9 @@ friction). For each thread count the script
 and repeats 2-3 ``repeats`` times. With ``--per-call`` it then measures
 what a model loop pays for calling :meth:`ShallowGranularFlow.run_one_step`
 with a ``dt`` of one internal step (see :func:`per_call_cost`), on this case
-and on a ``4 size x 4 size`` DEM with a small release. A cell-update is one node advanced by
+and on a ``4 size x 4 size`` DEM with a small release, each with the
+option ``driver_edits`` at ``"anywhere"`` (the default: every call
+compares the whole grid with the solver) and at ``"none"``. A cell-update is one node advanced by
 one full step, so a rate is ``n_nodes * steps / wall time`` (compile time
 excluded). The machine this runs on is usually shared, and a neighbour's
 load slows a repeat by as much as a third: the script reports the fastest
@@ -45,11 +47,12 @@ import numpy as np
 from landlab import RasterModelGrid
 
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow.options import DRIVER_EDITS
 
 GRAVITY = 9.81
 
 
-def build_case(size, dtype="float64"):
+def build_case(size, dtype="float64", driver_edits="anywhere"):
     """The benchmark grid and component, ready to run."""
     grid = RasterModelGrid((size, size), xy_spacing=1.0)
     x, y = grid.x_of_node, grid.y_of_node
@@ -66,7 +69,7 @@ def build_case(size, dtype="float64"):
         rheology="savage_hutter",
         basal_friction_angle=20.0,
         reference_slope=None,
-        options={"dtype": dtype},
+        options={"dtype": dtype, "driver_edits": driver_edits},
     )
     return grid, flow
 
@@ -158,7 +161,7 @@ def measure(flow, baseline, n_nodes, steps, repeats):
     return max(rates), median(rates), max(bases), median(ratios), counts
 
 
-def build_small_release(size):
+def build_small_release(size, dtype="float64", driver_edits="anywhere"):
     """A ``size x size`` plane (1 m spacing) with a release disc of radius 10 m."""
     grid = RasterModelGrid((size, size), xy_spacing=1.0)
     x, y = grid.x_of_node, grid.y_of_node
@@ -167,7 +170,12 @@ def build_small_release(size):
     centre = 0.25 * (size - 1)
     disc = np.hypot(x - centre, y - 0.5 * (size - 1)) < 10.0
     depth[disc & (grid.status_at_node == grid.BC_NODE_IS_CORE)] = 2.0
-    return grid, ShallowGranularFlow(grid, rheology="savage_hutter", basal_friction_angle=20.0)
+    return grid, ShallowGranularFlow(
+        grid,
+        rheology="savage_hutter",
+        basal_friction_angle=20.0,
+        options={"dtype": dtype, "driver_edits": driver_edits},
+    )
 
 
 def per_call_cost(flow, calls, repeats):
@@ -246,17 +254,25 @@ def main(argv=None):
     )
     if args.per_call:
         print()
-        print(f"{'case':>28}  {'threads':>7}  {'step s':>8}  {'one-step call / step':>20}")
+        print(
+            f"{'case':>28}  {'driver_edits':>12}  {'threads':>7}  {'step s':>8}  "
+            f"{'one-step call / step':>20}"
+        )
+        cases = (
+            (f"fully wet {args.size}^2", build_case, args.size),
+            (f"{4 * args.size}^2, 10 m release", build_small_release, 4 * args.size),
+        )
         for n_threads in threads:
             nb.set_num_threads(n_threads)
-            cases = (
-                (f"fully wet {args.size}^2", build_case(args.size, args.dtype)[1]),
-                (f"{4 * args.size}^2, 10 m release", build_small_release(4 * args.size)[1]),
-            )
-            for name, flow in cases:
-                flow.run_one_step(0.1 * flow.calc_time_step())  # compile, or load the cache
-                ratio, step = per_call_cost(flow, args.steps, args.repeats)
-                print(f"{name:>28}  {n_threads:>7}  {step:>8.4f}  {ratio:>20.3f}")
+            for name, build, size in cases:
+                for edits in DRIVER_EDITS:
+                    flow = build(size, args.dtype, edits)[1]
+                    flow.run_one_step(0.1 * flow.calc_time_step())  # compile, or load the cache
+                    ratio, step = per_call_cost(flow, args.steps, args.repeats)
+                    print(
+                        f"{name:>28}  {edits:>12}  {n_threads:>7}  {step:>8.4f}  {ratio:>20.3f}"
+                    )
+                    del flow  # before the next grid: a 4000^2 case holds some 2 GB
 
 
 if __name__ == "__main__":

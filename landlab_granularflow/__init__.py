@@ -27,6 +27,7 @@ from .rheology import SavageHutter
 from .rheology import ShearStressEntrainment
 from .rheology import Voellmy
 from .solver import NumericalInstabilityError
+from .solver_link import FieldEditError
 from .version import __version__  # noqa: F401  (the package's version)
 
 __all__ = [
@@ -34,6 +35,7 @@ __all__ = [
     "Coulomb",
     "EarthPressure",
     "Entrainment",
+    "FieldEditError",
     "Hungr",
     "Hydraulic",
     "McDougallHungr",

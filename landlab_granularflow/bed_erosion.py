@@ -285,6 +285,7 @@ class MaterialBudget:
             grid.at_node[SOIL_FIELD][:] += layer
         for name in FLOW_FIELDS:
             grid.at_node[name].fill(0.0)
+        self._link.fields_changed()
         return float(np.sum(layer)) * float(grid.dx * grid.dy)
 
     def _bed_snapshot(self):

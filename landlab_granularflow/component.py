@@ -258,6 +258,7 @@ class ShallowGranularFlow(MaterialBudget, Component):
         self._outflow = 0.0
         self._last_step = 0.0
         self._steps = 0
+        self._mapped_reloads = 0  # the link's reloads the maps have taken in
         self._link = SolverLink(
             grid,
             self._earth_pressure,
@@ -423,7 +424,11 @@ class ShallowGranularFlow(MaterialBudget, Component):
 
         Internally the step is split into adaptive CFL sub-steps. The depth
         and velocity fields are read at the start (so a driver may change
-        them between calls) and written at the end.
+        them between calls, and the DEM too) and written at the end. Finding
+        such changes costs a pass over the whole grid; a loop that makes
+        none can save it with the option ``driver_edits="none"`` (see
+        :class:`~landlab_granularflow.options.NumericalOptions` and
+        :meth:`fields_changed`).
 
         Parameters
         ----------
@@ -433,7 +438,12 @@ class ShallowGranularFlow(MaterialBudget, Component):
         dt = float(dt)
         if not math.isfinite(dt) or dt < 0.0:
             raise ValueError(f"dt must be a finite, non-negative number of seconds (got {dt!r})")
-        self._peaks.update(self._time, self._link.prepare())
+        solver = self._link.prepare()
+        if self._link.reloads != self._mapped_reloads:
+            # A state the maps have not seen (they take in every other at the
+            # end of the step that made it).
+            self._peaks.update(self._time, solver)
+            self._mapped_reloads = self._link.reloads
         if dt == 0.0:
             return
         steps, outflow, last = self._link.advance(dt, self._time, self._peaks)
@@ -442,6 +452,20 @@ class ShallowGranularFlow(MaterialBudget, Component):
         self._last_step = last
         self._steps += steps
         self._link.store()
+
+    def fields_changed(self):
+        """Read the DEM and the flow's fields again at the next call.
+
+        Needed only under ``options={"driver_edits": "none"}``, where a call
+        compares part of the grid with what the solver holds and refuses a
+        change it finds there
+        (:class:`~landlab_granularflow.solver_link.FieldEditError`): a model
+        loop that changes ``topographic__elevation`` or the flow's fields now
+        and then (another component between events, a new release) calls
+        this after each change. With the default ``"anywhere"`` every call
+        reads them.
+        """
+        self._link.fields_changed()
 
     # -- restarts -----------------------------------------------------------
 

@@ -1,10 +1,13 @@
 """Keeping the component's fields and the solver's state in step.
 
-A call of :meth:`ShallowGranularFlow.run_one_step` must read the fields in
-case a driver changed them and write them back afterwards. On a large DEM
-with a small flow these whole-grid passes would cost more than the flow
-itself, so they are numba kernels that read as few arrays as they can,
-allocate nothing, and write back only the nodes the solver may have changed.
+A call of :meth:`ShallowGranularFlow.run_one_step` reads the fields in case
+a driver changed them and writes them back afterwards. On a large DEM with
+a small flow these passes would cost more than the flow itself, so they are
+numba kernels that read as few arrays as they can, allocate nothing, and
+write back only the nodes the solver may have changed. Each comparison
+covers a range of nodes (all of them, or one slab of the grid at a time,
+see :class:`~landlab_granularflow.solver_link.SolverLink`) and the flow's
+own nodes, given as segments.
 """
 
 import numba as nb
@@ -15,20 +18,40 @@ from .solver.region import segment_bounds
 _PAR = {"cache": True, "nogil": True, "parallel": True}
 
 
+@nb.njit(inline="always", cache=True, nogil=True)
+def _differs(values, other, i):
+    """True where two arrays differ at ``i`` (NaN equals NaN)."""
+    a = values[i]
+    b = other[i]
+    return not ((a == b) | (np.isnan(a) & np.isnan(b)))
+
+
+@nb.njit(inline="always", cache=True, nogil=True)
+def _outside(i, first, stop):
+    return (i < first) | (i >= stop)
+
+
 @nb.njit(**_PAR)
-def count_differences(values, other):
-    """Number of entries in which two arrays differ (NaN equals NaN).
+def count_differences(first, stop, segments, values, other):
+    """Number of nodes of ``[first, stop)`` and of ``segments`` at which two arrays differ.
+
+    NaN equals NaN; a node in both is counted once.
 
     Examples
     --------
-    >>> count_differences(np.array([1.0, np.nan, 3.0]), np.array([1.0, np.nan, 4.0]))
+    >>> values, other = np.array([1.0, np.nan, 3.0, 4.0]), np.array([1.0, np.nan, 0.0, 0.0])
+    >>> count_differences(0, 4, np.zeros((0, 2), dtype=np.intp), values, other)
+    2
+    >>> count_differences(0, 1, np.array([[2, 3]]), values, other)
     1
     """
     count = 0
-    for i in nb.prange(values.size):
-        a = values[i]
-        b = other[i]
-        count += not ((a == b) | (np.isnan(a) & np.isnan(b)))
+    for i in nb.prange(first, stop):
+        count += _differs(values, other, i)
+    for k in nb.prange(segments.shape[0]):
+        start, end = segment_bounds(segments, k)
+        for i in range(start, end):
+            count += _differs(values, other, i) & _outside(i, first, stop)
     return count
 
 
@@ -39,15 +62,18 @@ def _holds_material(depth, x_velocity, y_velocity, i):
 
 
 @nb.njit(**_PAR)
-def count_state_differences(segments, depth, x_velocity, y_velocity, thickness, cosine, u, v):
-    """Number of nodes whose fields differ from the state ``(c H, u, v)``.
+def count_state_differences(
+    first, stop, segments, depth, x_velocity, y_velocity, thickness, cosine, u, v
+):  # fmt: skip
+    """Number of nodes of ``[first, stop)`` and of ``segments`` whose fields
+    differ from the state ``(c H, u, v)``.
 
     The caller vouches that the state is dry (zeros) outside ``segments``,
     disjoint node ranges (the solver's
     :attr:`~landlab_granularflow.solver.scheme.FiniteVolumeSolver.material_segments`).
     The fields are then compared with the state on the segments' nodes and
     with zero elsewhere: on a large DEM with a small flow that reads three
-    arrays, not seven. Zero means that the fields hold exactly what
+    arrays, not seven. Zero means that the fields hold there exactly what
     :func:`write_state` wrote from this state (a NaN in a field always
     counts as a difference).
 
@@ -55,27 +81,30 @@ def count_state_differences(segments, depth, x_velocity, y_velocity, thickness, 
     --------
     >>> depth, u = np.array([0.5, 1.0, 0.0]), np.array([0.0, 2.0, 0.0])
     >>> state = np.array([1.0, 2.0, 0.0]), np.full(3, 0.5), u, u
-    >>> count_state_differences(np.array([[0, 2]]), depth, u, u, *state)
+    >>> count_state_differences(0, 3, np.array([[0, 2]]), depth, u, u, *state)
     0
     >>> depth[2] = 0.1  # outside the segments, where the state is dry
-    >>> count_state_differences(np.array([[0, 2]]), depth, u, u, *state)
+    >>> count_state_differences(0, 3, np.array([[0, 2]]), depth, u, u, *state)
     1
+    >>> count_state_differences(0, 2, np.array([[0, 2]]), depth, u, u, *state)
+    0
     """
-    # Nodes holding material anywhere, less those on the segments, plus
-    # those on the segments that differ from the state.
+    # Nodes of the range holding material, less those on the segments,
+    # plus the segments' nodes that differ from the state.
     holding = 0
-    for i in nb.prange(depth.size):
+    for i in nb.prange(first, stop):
         holding += _holds_material(depth, x_velocity, y_velocity, i)
     count = 0
     for k in nb.prange(segments.shape[0]):
-        start, stop = segment_bounds(segments, k)
-        for i in range(start, stop):
+        start, end = segment_bounds(segments, k)
+        for i in range(start, end):
             differs = (
                 (depth[i] != thickness[i] * cosine[i])
                 | (x_velocity[i] != u[i])
                 | (y_velocity[i] != v[i])
             )
-            count += differs - _holds_material(depth, x_velocity, y_velocity, i)
+            scanned = not _outside(i, first, stop)
+            count += differs - (scanned & _holds_material(depth, x_velocity, y_velocity, i))
     return holding + count
 
 

@@ -19,6 +19,8 @@ from .validate import positive
 DTYPES = ("float64", "float32")
 #: Where the earth-pressure coefficient enters the pressure term.
 PRESSURE_FORMS = ("seed", "conservative")
+#: What a driver may change between calls of ``run_one_step``.
+DRIVER_EDITS = ("anywhere", "none")
 #: Units of the options that are quantities.
 OPTION_UNITS = {"cfl": "1", "film_thickness": "m", "arrival_depth": "m"}
 
@@ -59,6 +61,21 @@ class NumericalOptions:
         fields stay float64, the arithmetic double precision): ``"float32"``
         halves the memory of a run and its memory traffic, at the cost of
         rounding the state to about 7 significant digits every step.
+    driver_edits : {"anywhere", "none"}, optional
+        What a model loop may change between calls of ``run_one_step``.
+        ``"anywhere"`` (default): every call compares the whole DEM and the
+        depth and velocity fields with what the solver holds and takes up any
+        change (another component lowering the bed, material added by
+        hand). On a large DEM with a small flow these whole-grid passes cost
+        several steps per call. ``"none"``: the loop promises to leave
+        ``topographic__elevation`` and the flow's fields alone (reading them
+        is fine, and so are changes made through the component, such as
+        :meth:`~landlab_granularflow.ShallowGranularFlow.deposit`); a call
+        then compares only the flow's region and one slab of the rest of
+        the grid, a slab further each call, and raises
+        :class:`~landlab_granularflow.solver_link.FieldEditError` at the
+        first change it finds. A change that no slab reaches before the run
+        ends is not seen.
 
     Raises
     ------
@@ -83,6 +100,7 @@ class NumericalOptions:
     arrival_depth: float = 0.01
     active_region: bool = True
     dtype: str = "float64"
+    driver_edits: str = "anywhere"
 
     def __post_init__(self):
         cfl = positive(self.cfl, "cfl")
@@ -99,6 +117,10 @@ class NumericalOptions:
             dtype = None
         if dtype not in DTYPES:
             raise ValueError(f"dtype must be 'float64' or 'float32' (got {self.dtype!r})")
+        if self.driver_edits not in DRIVER_EDITS:
+            raise ValueError(
+                f"driver_edits must be 'anywhere' or 'none' (got {self.driver_edits!r})"
+            )
         # Frozen: the checked values replace the given ones through object.__setattr__.
         checked = {
             "cfl": cfl,

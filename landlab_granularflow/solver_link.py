@@ -6,6 +6,15 @@ and node statuses into the solver's arrays: it (re)builds the geometry when
 the DEM or the node statuses change, loads depth and velocity when a driver
 has changed them, and writes the solver's state back into the fields (with
 the kernels of :mod:`landlab_granularflow.field_sync`).
+
+Finding a driver's edits means comparing the fields with the solver, and
+nothing short of reading every node finds an edit anywhere: on a 4000 x 4000
+DEM that is some 20 ms a call, several times the step of a small flow. The
+option ``driver_edits="none"`` trades it for a promise: each call compares
+the flow's region and one slab of :data:`SLAB_NODES` nodes or more (as many
+as the region holds), the next slab at the next call, and a change found
+there is an error, not a state to take up, since the calls before it did not
+see it.
 """
 
 import math
@@ -32,8 +41,18 @@ FALLBACK_FILM_THICKNESS = 1e-6
 #: Lowest runaway speed limit, m/s (see ``SolverLink._load_state``): thin films
 #: at the sharp edges of a fresh release can flash past 100 m/s for a moment.
 SPEED_FLOOR = 1000.0
+#: Fewest nodes beyond the flow's region that a call compares with the
+#: solver under ``driver_edits="none"``.
+SLAB_NODES = 4096
+#: No segments: a comparison of a range of nodes only.
+NO_SEGMENTS = np.zeros((0, 2), dtype=np.intp)
 #: Fields that carry the flow state between calls of ``run_one_step``.
 STATE_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
+
+
+class FieldEditError(RuntimeError):
+    """A driver changed a field between calls of ``run_one_step`` that it had
+    promised to leave alone (the option ``driver_edits="none"``)."""
 
 
 class SolverLink:
@@ -66,6 +85,11 @@ class SolverLink:
     film_thickness : float or None
         Residual thickness in use, m: the option's, or set from the thickest
         material at the first :meth:`prepare` that finds some.
+    reloads : int
+        How many times the state as the fields show it has changed other than
+        by a step: loaded from the fields (at the first :meth:`prepare`, and
+        after a driver's edit), or seen through a geometry rebuilt on the
+        eroded bed (new cosines, so new depths).
     """
 
     def __init__(
@@ -83,12 +107,18 @@ class SolverLink:
         self._well_balanced = options.hydrostatic_reconstruction
         self.film_thickness = options.film_thickness
         self.solver = None
+        self.reloads = 0
         self._geometry_key = None  # (bc_set_code, elevation) the geometry was built for
         # The fields hold what the solver last wrote; with _store_everything,
         # the next store writes every node (the state was loaded from them).
         self._synced = False
         self._store_everything = True
         self._relief = 0.0
+        self._slab_start = 0  # of the slab the next call compares (driver_edits "none")
+
+    def fields_changed(self):
+        """Compare every node of the fields with the solver at the next :meth:`prepare`."""
+        self._synced = False
 
     def advance(self, dt, time, peaks):
         """Advance the prepared solver by ``dt`` s from ``time`` s; its ``(steps, outflow, last)``.
@@ -134,6 +164,7 @@ class SolverLink:
         solver.set_geometry(kind, self._build_terrain(kind))
         solver.restore(state, last_step, came_to_rest=came_to_rest)
         self._remember_geometry(kind)
+        self.reloads += 1
         self._store_everything = True
         self._erosion.changed = False
 
@@ -175,9 +206,19 @@ class SolverLink:
     def prepare(self):
         """The solver, geometry (re)built if the DEM or the statuses changed, state loaded."""
         grid = self._grid
-        z = grid.at_node["topographic__elevation"]
+        z = _node_field(grid, "topographic__elevation")
         seen = self._geometry_key
-        if seen is None or seen[0] != grid.bc_set_code or count_differences(seen[1], z):
+        first, stop, promised = self._compared_nodes()
+        rebuild = seen is None or seen[0] != grid.bc_set_code
+        near = self.solver.segments if promised else NO_SEGMENTS
+        if not rebuild and count_differences(first, stop, near, seen[1], z):
+            if promised:
+                _refuse_edit(
+                    grid, (first, stop, near),
+                    [("topographic__elevation", z, lambda nodes: seen[1][nodes])],
+                )  # fmt: skip
+            rebuild = True
+        if rebuild:
             kind = _terrain.node_kinds(grid)
             _check_at_nodes(
                 z, np.isfinite(z) | (kind.ravel() == WALL), "topographic__elevation",
@@ -206,8 +247,23 @@ class SolverLink:
                 self.solver.set_geometry(kind, terrain)
             self._remember_geometry(kind)
             self._synced = False
-        self._load_state()
+        self._load_state(first, stop, promised)
         return self.solver
+
+    def _compared_nodes(self):
+        """``(first, stop, promised)``: this call compares nodes ``[first, stop)``
+        with the solver, and the flow's own if ``promised``.
+
+        Every node; under ``driver_edits="none"``, once the fields hold what
+        the solver wrote (``promised`` True), the next slab of the grid.
+        """
+        n_nodes = self._grid.number_of_nodes
+        if self._options.driver_edits == "anywhere" or not self._synced:
+            return 0, n_nodes, False
+        first = self._slab_start
+        stop = min(first + max(SLAB_NODES, self.solver.active_node_count), n_nodes)
+        self._slab_start = 0 if stop == n_nodes else stop
+        return first, stop, True
 
     def _remember_geometry(self, kind):
         """Note the DEM and statuses the solver's geometry was built for, and their relief."""
@@ -225,21 +281,36 @@ class SolverLink:
             relief += float(length * np.sin(np.radians(self._reference_slope)))
         return relief
 
-    def _load_state(self):
+    def _load_state(self, first, stop, promised):
         """Load depth and velocity into the solver unless they are as last written.
 
         The solver's vertical thickness is the exact state; converting
         ``h = c H`` back and forth every call would add round-off, so the
-        fields are read again only when a driver has changed them.
+        fields are read again only when a driver has changed them: at the
+        nodes ``[first, stop)`` and the flow's. Under the ``promised``
+        ``driver_edits="none"`` a change is refused.
         """
         grid = self._grid
-        fields = [grid.at_node[name] for name in STATE_FIELDS]
+        fields = [_node_field(grid, name) for name in STATE_FIELDS]
         solver = self.solver
-        if self._synced and not count_state_differences(
-            solver.material_segments, *fields, solver.thickness, solver.terrain.cosine,
-            solver.u, solver.v,
-        ):  # fmt: skip
-            return
+        segments = solver.material_segments
+        thickness, cosine = solver.thickness, solver.terrain.cosine
+        if self._synced:
+            if not count_state_differences(
+                first, stop, segments, *fields, thickness, cosine, solver.u, solver.v
+            ):
+                return
+            if promised:
+                expected = (
+                    lambda nodes: thickness[nodes] * cosine[nodes],
+                    lambda nodes: solver.u[nodes],
+                    lambda nodes: solver.v[nodes],
+                )
+                _refuse_edit(
+                    grid,
+                    (first, stop, segments),
+                    list(zip(STATE_FIELDS, fields, expected, strict=True)),
+                )
         depth = fields[0]
         _check_at_nodes(
             depth, np.isfinite(depth) & (depth >= 0.0), STATE_FIELDS[0], "finite and >= 0 m"
@@ -268,18 +339,49 @@ class SolverLink:
         fall_speed = math.sqrt(2.0 * self._gravity * fall)
         self.solver.speed_limit = max(10.0 * fall_speed, SPEED_FLOOR)
         self.solver.set_state(depth / self.solver.terrain.cosine, fields[1], fields[2])
+        self.reloads += 1
         self._store_everything = True
 
     def store(self, everything=False):
         """Write the state into the fields where the solver may have changed it (or everywhere)."""
         solver = self.solver
-        fields = [self._grid.at_node[name] for name in STATE_FIELDS]
+        fields = [_node_field(self._grid, name) for name in STATE_FIELDS]
         touched = solver.take_touched()
         if everything or self._store_everything:
             touched = every_node(solver.thickness.size)
         write_state(touched, *fields, solver.thickness, solver.terrain.cosine, solver.u, solver.v)
         self._store_everything = False
         self._synced = True
+
+
+def _node_field(grid, name):
+    """The array of a node field, as ``grid.at_node[name]`` (which builds an
+    xarray DataArray first, a hundredth of a small flow's step, every time)."""
+    return grid.at_node.dataset.variables[name].values
+
+
+def _refuse_edit(grid, compared, fields):
+    """Raise a FieldEditError naming the first node of ``compared`` at which a field
+    was changed.
+
+    ``compared`` is ``(first, stop, segments)``, nodes ``[first, stop)`` and
+    those of the segments; ``fields`` lists ``(name, values, expected)``,
+    ``expected(nodes)`` the values the solver wrote there.
+    """
+    first, stop, segments = compared
+    nodes = np.concatenate([np.arange(first, stop), *(np.arange(*ends) for ends in segments)])
+    for name, values, expected in fields:
+        now, then = values[nodes], expected(nodes)
+        changed = nodes[(now != then) & ~(np.isnan(now) & np.isnan(then))]
+        if changed.size:
+            node = int(changed.min())
+            x, y = grid.x_of_node[node], grid.y_of_node[node]
+            raise FieldEditError(
+                f"{name} changed between calls of run_one_step at node {node} (x = {x:g} m, "
+                f"y = {y:g} m, now {float(values[node]):g}), but the option driver_edits='none' "
+                "promised no edits; with driver_edits='anywhere' (the default) every call "
+                "takes up a driver's changes"
+            )
 
 
 def _check_at_nodes(values, valid, name, requirement):

@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..field_sync import count_differences
 from ..fields import PEAK_FIELDS
 
 #: The ``checkpoint_of`` attribute that marks a checkpoint file.
@@ -131,7 +130,7 @@ def read_checkpoint(flow, path):
             f"checkpoint {str(path)!r} is of a run {'with' if with_bed else 'without'} "
             f"entrainment, the component is {'without' if with_bed else 'with'} it"
         )
-    if count_differences(checkpoint["topographic__elevation"].values, _dem(flow)):
+    if not np.array_equal(checkpoint["topographic__elevation"].values, _dem(flow), equal_nan=True):
         raise ValueError(f"checkpoint {str(path)!r} was written on another DEM")
     bed = None
     if with_bed:
