@@ -103,7 +103,10 @@ results are bitwise those of plain scalar loops:
   for each lane, some 7 ns a node, more than the rest of the rates of change
   (``math.sqrt`` becomes the square-root instruction). The metric factor's
   exponential has a loop of its own that calls it only where its argument is
-  not zero (``exp(-0) = 1`` exactly), between two loops that vectorise.
+  not zero (``exp(-0) = 1`` exactly), between two loops that vectorise. That
+  loop is scalar even where it calls nothing (a branch per node), so rows
+  where the argument is zero everywhere, as on a plane, fill the factors in
+  a loop that vectorises instead.
 * No ``fastmath``: NaN checks keep their meaning.
 """
 
@@ -663,14 +666,24 @@ def _rates_of_row(
     start = np.uintp(row) * nc
     # The turns of the metric term and their factors exp(-x^2) first, in
     # loops of their own (see _metric_fit).
+    turns = False
     for col in range(lo, hi):
         i = start + col
-        slopes[band, _TURN, col] = _metric_turn(
+        x = _metric_turn(
             _curvature(i, u[i], v[i], terrain), terrain[METRIC_X, i], terrain[METRIC_Y, i],
             u[i], v[i], dx, dy,
         )  # fmt: skip
-    for col in range(lo, hi):
-        slopes[band, _BEND_FIT, col] = _bend_fit(slopes[band, _TURN, col])
+        slopes[band, _TURN, col] = x
+        turns |= x != 0.0
+    # The loop that calls the exponential is scalar even where it calls
+    # nothing: rows where the flow turns nowhere (on a plane, every row)
+    # take the factors exp(-0) = 1 in a loop that vectorises.
+    if turns:
+        for col in range(lo, hi):
+            slopes[band, _BEND_FIT, col] = _bend_fit(slopes[band, _TURN, col])
+    else:
+        for col in range(lo, hi):
+            slopes[band, _BEND_FIT, col] = 1.0
     for col in range(lo, hi):
         i = start + col
         west = col - _ONE
@@ -1274,6 +1287,22 @@ def _axis_drive(
     return yields, along, _push_flags(i, high, p_i, p_high, g_high, holds_high, k_coef)
 
 
+@nb.njit(inline="always", **_JIT)
+def _may_be_held(i, thickness, u, v, kind, terrain, static_friction, film, dt):
+    """True unless node ``i`` is certainly not held on any face by the sweep.
+
+    :func:`_held` holds material of a static cell (which is at rest, see
+    :func:`_slow`), of a stopped cell (velocity zero) and of a residual
+    layer; a looped node holds the flags of the cell it copies, whose
+    material may be held whatever the test says at the looped node itself.
+    Dry nodes hold nothing.
+    """
+    h = thickness[i]
+    stopped = (u[i] == 0.0) & (v[i] == 0.0)
+    slow = _slow(i, u, v, terrain, static_friction, dt)
+    return (h > 0.0) & ((h <= film) | stopped | slow | (kind[i] == LOOPED))
+
+
 @nb.njit(**_PAR)
 def mark_static(
     segments, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
@@ -1284,7 +1313,10 @@ def mark_static(
 
     ``static`` gets the :data:`STATIC` flag and, for the faces above each
     node, the flags of :func:`_axis_drive` (those of the y-face shifted by
-    :data:`Y_FLAGS`).
+    :data:`Y_FLAGS`). The face flags are those the sweep reads: they are
+    set in the rows where a side of a face may be held (see
+    :func:`_may_be_held`), and left clear in the others, where no face has
+    a held side and :func:`_face_flux` ignores them.
 
     A wet evolved cell *at rest* (thicker than the film, and slower than
     the speed ``dt mu_0 N`` that static friction takes from it in a step
@@ -1331,31 +1363,44 @@ def _mark_range(
     A function of its own, called once per segment from the parallel loop,
     for compile time (see the module docstring).
     """
-    # Two passes. The first flags every node as if friction did not hold it
-    # and marks those at rest that it may hold (_TESTED); it has no branches,
-    # so that it vectorises. The second tests the marked nodes alone: most
-    # nodes of a flow move, and most of the region's halo is dry.
+    # Three passes. The first flags every node as if friction did not hold
+    # it and marks those at rest that it may hold (_TESTED); it has no
+    # branches, so that it vectorises. The second adds the flags of the
+    # faces above the nodes, if a side of one of them may be held: most rows
+    # of a flow hold nothing, and there the sweep reads none (a face's push
+    # flags matter only beside held material, see _face_flux), while they
+    # take more than half the time of the test. The third tests the marked
+    # nodes alone: most nodes of a flow move, and most of the region's halo
+    # is dry.
+    holds = _may_be_held(stop, thickness, u, v, kind, terrain, static_friction, film, dt)
     for i in range(first, stop):
         h = thickness[i]
         slow = _slow(i, u, v, terrain, static_friction, dt)
         resting = (kind[i] == ACTIVE) & (h > film) & slow
         stopped = (h > film) & (u[i] == 0.0) & (v[i] == 0.0)
-        flags_x = _face_flags(
-            i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x, face_nu_x,
-            static_friction, wb,
-        )  # fmt: skip
-        flags_y = _face_flags(
-            i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y, face_nu_y,
-            static_friction, wb,
-        )  # fmt: skip
         tested = resting & _eligible(slow, previous[i])
         flags = (
-            (RESTING if resting else 0) | (STOPPED if stopped else 0) | flags_x
-            | (flags_y << Y_FLAGS) | (_TESTED if tested else 0)
+            (RESTING if resting else 0) | (STOPPED if stopped else 0)
+            | (_TESTED if tested else 0)
         )  # fmt: skip
         # Dry nodes hold nothing, and the faces above them need no flags
         # (see _face_flux: a dry side is never pushed into).
         static[i] = 0 if h <= 0.0 else flags
+        holds |= _may_be_held(
+            i, thickness, u, v, kind, terrain, static_friction, film, dt
+        ) | _may_be_held(i + nc, thickness, u, v, kind, terrain, static_friction, film, dt)
+    if holds:
+        for i in range(first, stop):
+            flags_x = _face_flags(
+                i, _ONE, dx, thickness, kx, terrain, GRAVITY_X, bed, face_gravity_x,
+                face_nu_x, static_friction, wb,
+            )  # fmt: skip
+            flags_y = _face_flags(
+                i, nc, dy, thickness, ky, terrain, GRAVITY_Y, bed, face_gravity_y,
+                face_nu_y, static_friction, wb,
+            )  # fmt: skip
+            faces = flags_x | (flags_y << Y_FLAGS)
+            static[i] = static[i] | (0 if thickness[i] <= 0.0 else faces)
     count = 0
     for i in range(first, stop):
         flags = static[i]
