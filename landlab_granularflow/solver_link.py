@@ -43,7 +43,7 @@ FALLBACK_FILM_THICKNESS = 1e-6
 SPEED_FLOOR = 1000.0
 #: Fewest nodes beyond the flow's region that a call compares with the
 #: solver under ``driver_edits="none"``.
-SLAB_NODES = 4096
+SLAB_NODES = 1024
 #: No segments: a comparison of a range of nodes only.
 NO_SEGMENTS = np.zeros((0, 2), dtype=np.intp)
 #: Fields that carry the flow state between calls of ``run_one_step``.
