@@ -65,8 +65,9 @@ results are bitwise those of plain scalar loops:
   checks it), so the neighbours exist and no unsigned index can underflow.
 * **No branch on a flag around stores**, even a loop-invariant one: it kept
   the loop from vectorising (hence the two loops of
-  :func:`velocity_gradients`); nor a boolean returned in a tuple of floats
-  by an inlined function, which did the same to the sweep.
+  :func:`velocity_gradients` and of :func:`_store_row_fluxes`); nor a
+  boolean returned in a tuple of floats by an inlined function, which did
+  the same to the sweep.
 * **Inner loops carry no floating-point reduction** (a sum or maximum cannot
   be vectorised without reassociating it): the wave speeds of a row are
   reduced in a separate short loop, the outflow summed per row over the few
@@ -506,10 +507,63 @@ def _held(node, other, toward, thickness, static, film):
 
 
 @nb.njit(inline="always", **_JIT)
+def _may_hold(node, thickness, static, film):
+    """False where :func:`_held` is False for ``node`` on every face, whatever
+    its neighbour: dry, and neither static, stopped nor a residual layer."""
+    h = thickness[node]
+    return (h > 0.0) & (((static[node] & (STATIC | STOPPED)) != 0) | (h <= film))
+
+
+@nb.njit(inline="always", **_JIT)
+def _row_may_hold(start, lo, hi, thickness, static, film):
+    """True if a node ``lo <= col < hi`` of the row from node ``start`` may be held
+    (see :func:`_may_hold`)."""
+    holds = False
+    for col in range(lo, hi):
+        holds |= _may_hold(start + col, thickness, static, film)
+    return holds
+
+
+@nb.njit(inline="always", **_JIT)
+def _store_face_flux(
+    fluxes, band, slot, slopes, low_slot, high_slot, col, up, low, high, thickness, normal,
+    tangent, bed, k_coef, kind, face_gravity, face_nu, held_l, held_r, pushes_up, pushes_down,
+    wb, conservative,
+):  # fmt: skip
+    """Flux and wave speed of face ``col`` into a slot (see :func:`_store_row_fluxes`).
+
+    ``held_l`` and ``held_r`` say whether the material of the low and the
+    high node is held on the face, ``pushes_up`` and ``pushes_down`` are
+    the face's push flags (see :func:`_face_flux`).
+    """
+    h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
+        slopes, band, low_slot, high_slot, col, up, low, high, thickness, normal, tangent, bed,
+        wb,
+    )  # fmt: skip
+    # Held material only between cells and their looped copies: faces to
+    # walls and open nodes carry the plain flux.
+    evolved = _holds_state(kind[low]) & _holds_state(kind[high])
+    m, fn, ft, pl, ph, speed = _face_flux(
+        kind[low], kind[high],
+        h_l, u_l, t_l, b_l, k_coef[low], evolved & held_l,
+        evolved & (thickness[low] <= 0.0), pushes_up,
+        h_r, u_r, t_r, b_r, k_coef[high], evolved & held_r,
+        evolved & (thickness[high] <= 0.0), pushes_down,
+        face_gravity[low], face_nu[low], wb, conservative,
+    )  # fmt: skip
+    fluxes[band, slot, col] = m
+    fluxes[band, slot + 1, col] = fn
+    fluxes[band, slot + 2, col] = ft
+    fluxes[band, slot + 3, col] = pl
+    fluxes[band, slot + 4, col] = ph
+    fluxes[band, slot + _SPEED, col] = speed
+
+
+@nb.njit(inline="always", **_JIT)
 def _store_row_fluxes(
     fluxes, band, slot, slopes, low_slot, high_slot, shift, start, lo, hi, stride,
     thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu, static, flag_shift,
-    film, wb, conservative,
+    film, holds, wb, conservative,
 ):  # fmt: skip
     """Fluxes and wave speeds of the faces ``lo <= col < hi`` along ``stride`` into a slot.
 
@@ -517,34 +571,32 @@ def _store_row_fluxes(
     stride``; the slopes of the low node are in ``low_slot`` at ``col``,
     those of the high node in ``high_slot`` at ``col + shift`` (the same row
     of slopes, one column on, for x-faces; the next row's for y-faces).
+    ``holds`` is False if no node of the faces may be held (see
+    :func:`_may_hold`).
     """
-    for col in range(lo, hi):
-        low = start + col
-        high = low + stride
-        h_l, u_l, t_l, b_l, h_r, u_r, t_r, b_r = _face_values(
-            slopes, band, low_slot, high_slot, col, col + shift, low, high,
-            thickness, normal, tangent, bed, wb,
-        )  # fmt: skip
-        # Held material only between cells and their looped copies: faces to
-        # walls and open nodes carry the plain flux.
-        evolved = _holds_state(kind[low]) & _holds_state(kind[high])
-        flags = static[low] >> flag_shift
-        m, fn, ft, pl, ph, speed = _face_flux(
-            kind[low], kind[high],
-            h_l, u_l, t_l, b_l, k_coef[low],
-            evolved & _held(low, high, normal[high] < 0.0, thickness, static, film),
-            evolved & (thickness[low] <= 0.0), (flags & PUSHES_UP) != 0,
-            h_r, u_r, t_r, b_r, k_coef[high],
-            evolved & _held(high, low, normal[low] > 0.0, thickness, static, film),
-            evolved & (thickness[high] <= 0.0), (flags & PUSHES_DOWN) != 0,
-            face_gravity[low], face_nu[low], wb, conservative,
-        )  # fmt: skip
-        fluxes[band, slot, col] = m
-        fluxes[band, slot + 1, col] = fn
-        fluxes[band, slot + 2, col] = ft
-        fluxes[band, slot + 3, col] = pl
-        fluxes[band, slot + 4, col] = ph
-        fluxes[band, slot + _SPEED, col] = speed
+    # Two loops rather than the held tests at every face: where nothing may
+    # be held (most rows of a flow) the faces skip them, which a flag passed
+    # down to the face did not achieve.
+    if holds:
+        for col in range(lo, hi):
+            low = start + col
+            high = low + stride
+            flags = static[low] >> flag_shift
+            _store_face_flux(
+                fluxes, band, slot, slopes, low_slot, high_slot, col, col + shift, low, high,
+                thickness, normal, tangent, bed, k_coef, kind, face_gravity, face_nu,
+                _held(low, high, normal[high] < 0.0, thickness, static, film),
+                _held(high, low, normal[low] > 0.0, thickness, static, film),
+                (flags & PUSHES_UP) != 0, (flags & PUSHES_DOWN) != 0, wb, conservative,
+            )  # fmt: skip
+    else:
+        for col in range(lo, hi):
+            low = start + col
+            _store_face_flux(
+                fluxes, band, slot, slopes, low_slot, high_slot, col, col + shift, low,
+                low + stride, thickness, normal, tangent, bed, k_coef, kind, face_gravity,
+                face_nu, False, False, False, False, wb, conservative,
+            )  # fmt: skip
 
 
 @nb.njit(inline="always", **_JIT)
@@ -899,6 +951,9 @@ def _sweep_band(
     _store_row_slopes(
         slopes, band, y_here, first, n_rows, nc, nc, thickness, v, u, bed, kind, wb, lo, hi
     )  # fmt: skip
+    # Whether a node of the faces of a row may be held (see _store_row_fluxes):
+    # the x-faces of the span's nodes join the columns face_lo to hi.
+    holds_here = _row_may_hold(np.uintp(first) * nc, face_lo, hi + _ONE, thickness, static, film)
     if first > 0:
         # The y-faces below the band, for the update of its first row
         # (their speeds are the previous band's).
@@ -906,10 +961,12 @@ def _sweep_band(
             slopes, band, y_next, first - 1, n_rows, nc, nc, thickness, v, u, bed, kind,
             wb, lo, hi,
         )  # fmt: skip
+        below = np.uintp(first - 1) * nc
         _store_row_fluxes(
-            fluxes, band, south, slopes, y_next, y_here, _ZERO,
-            np.uintp(first - 1) * nc, lo, hi, nc, thickness, v, u, bed, ky, kind,
-            face_gravity_y, face_nu_y, static, Y_FLAGS, film, wb, conservative,
+            fluxes, band, south, slopes, y_next, y_here, _ZERO, below, lo, hi, nc, thickness,
+            v, u, bed, ky, kind, face_gravity_y, face_nu_y, static, Y_FLAGS, film,
+            holds_here | _row_may_hold(below, lo, hi, thickness, static, film), wb,
+            conservative,
         )  # fmt: skip
     # The last row of the raster is perimeter: nothing above it, and
     # its x-faces join nodes that are not evolved.
@@ -923,19 +980,20 @@ def _sweep_band(
             slopes, band, y_next, row + 1, n_rows, nc, nc, thickness, v, u, bed, kind, wb,
             lo, hi,
         )  # fmt: skip
+        holds_next = _row_may_hold(start + nc, face_lo, hi + _ONE, thickness, static, film)
         # The y-faces above this row (below the next one), and for
         # interior rows the x-faces and the rates of change.
         _store_row_fluxes(
             fluxes, band, north, slopes, y_here, y_next, _ZERO, start, lo, hi, nc,
             thickness, v, u, bed, ky, kind, face_gravity_y, face_nu_y, static, Y_FLAGS,
-            film, wb, conservative,
+            film, holds_here | holds_next, wb, conservative,
         )  # fmt: skip
         fastest_y = max(fastest_y, _row_max(fluxes, band, north, lo, hi))
         if row > 0:
             _store_row_fluxes(
                 fluxes, band, _X_FLUXES, slopes, _X_SLOPES, _X_SLOPES, _ONE, start,
                 face_lo, hi, _ONE, thickness, u, v, bed, kx, kind, face_gravity_x,
-                face_nu_x, static, 0, film, wb, conservative,
+                face_nu_x, static, 0, film, holds_here, wb, conservative,
             )  # fmt: skip
             fastest_x = max(fastest_x, _row_max(fluxes, band, _X_FLUXES, face_lo, hi))
             _rates_of_row(
@@ -949,6 +1007,7 @@ def _sweep_band(
             )  # fmt: skip
         y_here, y_next = y_next, y_here
         south, north = north, south
+        holds_here = holds_next
     return fastest_x, fastest_y, outflow
 
 
@@ -1370,9 +1429,10 @@ def _mark_range(
     # of a flow hold nothing, and there the sweep reads none (a face's push
     # flags matter only beside held material, see _face_flux), while they
     # take more than half the time of the test. The third tests the marked
-    # nodes alone: most nodes of a flow move, and most of the region's halo
-    # is dry.
+    # nodes alone, if any: most nodes of a flow move, and most of the
+    # region's halo is dry.
     holds = _may_be_held(stop, thickness, u, v, kind, terrain, static_friction, film, dt)
+    any_tested = False
     for i in range(first, stop):
         h = thickness[i]
         slow = _slow(i, u, v, terrain, static_friction, dt)
@@ -1386,6 +1446,7 @@ def _mark_range(
         # Dry nodes hold nothing, and the faces above them need no flags
         # (see _face_flux: a dry side is never pushed into).
         static[i] = 0 if h <= 0.0 else flags
+        any_tested |= tested
         holds |= _may_be_held(
             i, thickness, u, v, kind, terrain, static_friction, film, dt
         ) | _may_be_held(i + nc, thickness, u, v, kind, terrain, static_friction, film, dt)
@@ -1402,6 +1463,8 @@ def _mark_range(
             faces = flags_x | (flags_y << Y_FLAGS)
             static[i] = static[i] | (0 if thickness[i] <= 0.0 else faces)
     count = 0
+    if not any_tested:
+        return count
     for i in range(first, stop):
         flags = static[i]
         if (flags & _TESTED) == 0:
