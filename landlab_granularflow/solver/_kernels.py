@@ -1356,17 +1356,37 @@ def _may_be_held(i, thickness, u, v, kind, terrain, static_friction, film, dt):
     material may be held whatever the test says at the looped node itself.
     Dry nodes hold nothing.
     """
-    h = thickness[i]
     stopped = (u[i] == 0.0) & (v[i] == 0.0)
     slow = _slow(i, u, v, terrain, static_friction, dt)
-    return (h > 0.0) & ((h <= film) | stopped | slow | (kind[i] == LOOPED))
+    return _held_anyway(i, thickness, kind, film) | ((thickness[i] > 0.0) & (stopped | slow))
+
+
+@nb.njit(inline="always", **_JIT)
+def _held_anyway(i, thickness, kind, film):
+    """True if :func:`_may_be_held` is for node ``i`` whatever its velocity: a
+    residual layer, or a wet looped node."""
+    h = thickness[i]
+    return (h > 0.0) & ((h <= film) | (kind[i] == LOOPED))
+
+
+@nb.njit(inline="always", **_JIT)
+def _moves(i, thickness, u, v, film, slow_bound):
+    """True if node ``i``, thicker than the film, is neither slow nor stopped,
+    known from its velocity alone.
+
+    ``slow_bound`` bounds ``(dt mu_0 N)^2`` of every node (see
+    :func:`mark_static`): ``u^2 + v^2`` above it leaves :func:`_slow` False,
+    whose sum only adds ``w^2`` to it, and the velocity not zero. Residual
+    layers count too: the rest test neither rests nor stops them.
+    """
+    return (thickness[i] <= film) | (u[i] * u[i] + v[i] * v[i] > slow_bound)
 
 
 @nb.njit(**_PAR)
 def mark_static(
     segments, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
-    face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, previous,
-    static,
+    face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, slow_bound,
+    previous, static,
 ):  # fmt: skip
     """Flag the segments' cells that friction holds at rest; returns their number.
 
@@ -1398,6 +1418,11 @@ def mark_static(
     pass, to a set that holds itself; the solver makes passes until the
     flags do not change. The test reads the state and the terrain only, so it is
     made before the sweep of a stage.
+
+    ``slow_bound`` is at least ``(dt mu_0 N)^2`` at every node (inf where no
+    bound is known): rows whose nodes all move faster than that, or are
+    residual layers, are flagged from their thickness, velocity and kind
+    alone (see :func:`_moves`).
     """
     count = 0
     for s in nb.prange(segments.shape[0]):
@@ -1405,7 +1430,7 @@ def mark_static(
         count += _mark_range(
             first, stop, np.uintp(n_cols), dx, dy, thickness, u, v, kx, ky, kind, terrain, bed,
             face_gravity_x, face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film,
-            wb, dt, previous, static,
+            wb, dt, slow_bound, previous, static,
         )  # fmt: skip
     return count
 
@@ -1413,8 +1438,8 @@ def mark_static(
 @nb.njit(**_PART)
 def _mark_range(
     first, stop, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
-    face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, previous,
-    static,
+    face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, slow_bound,
+    previous, static,
 ):  # fmt: skip
     """The rest flags of the nodes ``first <= i < stop`` (see :func:`mark_static`); their
     number of static cells.
@@ -1433,23 +1458,40 @@ def _mark_range(
     # region's halo is dry.
     holds = _may_be_held(stop, thickness, u, v, kind, terrain, static_friction, film, dt)
     any_tested = False
-    for i in range(first, stop):
-        h = thickness[i]
-        slow = _slow(i, u, v, terrain, static_friction, dt)
-        resting = (kind[i] == ACTIVE) & (h > film) & slow
-        stopped = (h > film) & (u[i] == 0.0) & (v[i] == 0.0)
-        tested = resting & _eligible(slow, previous[i])
-        flags = (
-            (RESTING if resting else 0) | (STOPPED if stopped else 0)
-            | (_TESTED if tested else 0)
-        )  # fmt: skip
-        # Dry nodes hold nothing, and the faces above them need no flags
-        # (see _face_flux: a dry side is never pushed into).
-        static[i] = 0 if h <= 0.0 else flags
-        any_tested |= tested
-        holds |= _may_be_held(
-            i, thickness, u, v, kind, terrain, static_friction, film, dt
-        ) | _may_be_held(i + nc, thickness, u, v, kind, terrain, static_friction, film, dt)
+    # Most nodes of a flow move too fast for friction to stop them in a
+    # step. Where every node of the rows that the first pass reads is known
+    # to (_moves), it flags none of them and _may_be_held is _held_anyway:
+    # a pass over four arrays instead of nine gives the same flags.
+    moving = slow_bound < math.inf
+    if moving:
+        anyway = False
+        for i in range(first, stop):
+            static[i] = 0
+            moving &= _moves(i, thickness, u, v, film, slow_bound) & _moves(
+                i + nc, thickness, u, v, film, slow_bound
+            )  # fmt: skip
+            anyway |= _held_anyway(i, thickness, kind, film) | _held_anyway(
+                i + nc, thickness, kind, film
+            )  # fmt: skip
+        holds |= anyway
+    if not moving:
+        for i in range(first, stop):
+            h = thickness[i]
+            slow = _slow(i, u, v, terrain, static_friction, dt)
+            resting = (kind[i] == ACTIVE) & (h > film) & slow
+            stopped = (h > film) & (u[i] == 0.0) & (v[i] == 0.0)
+            tested = resting & _eligible(slow, previous[i])
+            flags = (
+                (RESTING if resting else 0) | (STOPPED if stopped else 0)
+                | (_TESTED if tested else 0)
+            )  # fmt: skip
+            # Dry nodes hold nothing, and the faces above them need no flags
+            # (see _face_flux: a dry side is never pushed into).
+            static[i] = 0 if h <= 0.0 else flags
+            any_tested |= tested
+            holds |= _may_be_held(
+                i, thickness, u, v, kind, terrain, static_friction, film, dt
+            ) | _may_be_held(i + nc, thickness, u, v, kind, terrain, static_friction, film, dt)
     if holds:
         for i in range(first, stop):
             flags_x = _face_flags(

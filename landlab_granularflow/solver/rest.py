@@ -31,6 +31,7 @@ flags and the static friction coefficients of the basal law that the test
 reads, and repeats the passes until the flags settle.
 """
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -74,6 +75,9 @@ class RestTest:
         # of material at rest (filled once if the law's do not change).
         self._static_friction = np.zeros(n_nodes, dtype=dtype)
         self._static_friction_known = False
+        # The largest |mu_0| and |N| of any node, for the bound of the speed
+        # that friction stops in a step (see mark); None until asked.
+        self._friction_bounds = None
         self.static = np.zeros(n_nodes, dtype=np.uint8)
         # The flags of the pass before, which each pass reads.
         self._previous = np.zeros(n_nodes, dtype=np.uint8)
@@ -116,12 +120,20 @@ class RestTest:
         """
         if fresh:
             fill_segments(self.static, 0, segments)
+        if self._friction_bounds is None:
+            normal_gravity = bed[1][kernels.NORMAL_GRAVITY, : self._static_friction.size]
+            self._friction_bounds = (_largest(self._static_friction), _largest(normal_gravity))
+        # No node's dt mu_0 N exceeds it in magnitude: rounding keeps the
+        # order of its operands, so the product of the bounds, in the order
+        # in which kernels._slow multiplies, bounds each node's product.
+        largest_friction, largest_gravity = self._friction_bounds
+        stop_speed = abs(settings[2]) * largest_friction * largest_gravity
         count = None
         for _ in range(MAX_REST_PASSES):
             self.static, self._previous = self._previous, self.static
             last, count = count, kernels.mark_static(
                 segments, *raster, *state, *bed, self._static_friction, self._k_rest, *settings,
-                self._previous, self.static,
+                stop_speed * stop_speed, self._previous, self.static,
             )  # fmt: skip
             if looped[0].size:
                 kernels.fill_looped(*looped, self.static)
@@ -144,3 +156,15 @@ class RestTest:
         if looped[0].size:
             kernels.fill_looped(*looped, self._static_friction)
         self._static_friction_known = not varies
+        # Coefficients asked again every stage go without the bound: finding
+        # it would take a pass of its own each time.
+        self._friction_bounds = (math.inf, math.inf) if varies else None
+
+
+def _largest(values):
+    """The largest magnitude of ``values`` that is not NaN (0 if none).
+
+    A NaN coefficient makes no node slow (see kernels._slow), so the bound
+    need not hold for it.
+    """
+    return float(np.fmax.reduce(np.abs(values), initial=0.0))
