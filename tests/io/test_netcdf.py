@@ -1,6 +1,7 @@
 """The NetCDF recorder and reader: exact times, a bit-identical round trip, CF metadata."""
 
 import math
+import re
 import sys
 
 import netCDF4
@@ -106,7 +107,11 @@ def test_round_trip_is_bit_identical(written):
         assert back[name].dims == variable.dims, name
         assert back[name].dtype == variable.dtype, name
         assert back[name].values.tobytes() == variable.values.tobytes(), name
-    xr.testing.assert_identical(back, ds)
+    # The history is stamped to the second when each is made, and the file
+    # was made after the dataset: a second may lie between them.
+    for history in (ds.attrs["history"], back.attrs["history"]):
+        assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ recorded with .*", history)
+    xr.testing.assert_identical(back, ds.assign_attrs(history=back.attrs["history"]))
 
 
 def test_layout_dimensions_and_coordinates(written, run):
