@@ -89,6 +89,7 @@ def test_no_runout_is_said_on_the_profile(run):
 
 
 def test_report_files(run, tmp_path):
+    open_before = plt.get_fignums()  # other tests' figures in this process
     png = write_report(run, tmp_path / "report.png")
     header = png.read_bytes()[:24]
     assert header[:8] == b"\x89PNG\r\n\x1a\n"
@@ -98,4 +99,4 @@ def test_report_files(run, tmp_path):
     assert pdf.read_bytes()[:5] == b"%PDF-"
     with pytest.raises(ValueError, match="must be a .png or .pdf file"):
         write_report(run, tmp_path / "report.svg")
-    assert plt.get_fignums() == []  # every figure closed
+    assert plt.get_fignums() == open_before  # every figure of the reports closed
