@@ -1386,7 +1386,7 @@ def _moves(i, thickness, u, v, film, slow_bound):
 def mark_static(
     segments, n_cols, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed, face_gravity_x,
     face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film, wb, dt, slow_bound,
-    previous, static,
+    moving_rows, previous, static,
 ):  # fmt: skip
     """Flag the segments' cells that friction holds at rest; returns their number.
 
@@ -1422,17 +1422,43 @@ def mark_static(
     ``slow_bound`` is at least ``(dt mu_0 N)^2`` at every node (inf where no
     bound is known): rows whose nodes all move faster than that, or are
     residual layers, are flagged from their thickness, velocity and kind
-    alone (see :func:`_moves`).
+    alone (see :func:`_moves`). ``moving_rows`` (one per raster row, or
+    empty for none) are the rows in which :func:`combine_stage` found every
+    node of this state to be so for this ``slow_bound``, and none held
+    anyway: segments whose rows it vouches for are flagged without reading
+    the state.
     """
     count = 0
+    nc = np.uintp(n_cols)
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
+        if _rows_move(first, stop, nc, moving_rows):
+            # What the quick pass of _mark_range would find, known already.
+            for i in range(first, stop):
+                static[i] = 0
+            continue
         count += _mark_range(
-            first, stop, np.uintp(n_cols), dx, dy, thickness, u, v, kx, ky, kind, terrain, bed,
+            first, stop, nc, dx, dy, thickness, u, v, kx, ky, kind, terrain, bed,
             face_gravity_x, face_gravity_y, face_nu_x, face_nu_y, static_friction, k_rest, film,
             wb, dt, slow_bound, previous, static,
         )  # fmt: skip
     return count
+
+
+@nb.njit(inline="always", **_JIT)
+def _rows_move(first, stop, nc, moving_rows):
+    """True if :func:`combine_stage` found every node of the rows that
+    :func:`_mark_range` reads for the nodes ``first <= i < stop`` (``i``,
+    ``i + n_cols`` and ``stop``) to move and none held anyway."""
+    if moving_rows.size == 0:
+        return False
+    last = (stop + nc - _ONE) // nc
+    if last >= moving_rows.size:
+        return False
+    every = True
+    for row in range(first // nc, last + _ONE):
+        every &= moving_rows[row] != 0
+    return every
 
 
 @nb.njit(**_PART)
@@ -1528,8 +1554,9 @@ def _mark_range(
 
 @nb.njit(**_PAR)
 def combine_stage(
-    segments, keep, thickness_old, qx_old, qy_old, thickness_new, qx_new, qy_new,
-    factor, static, kind, film, thickness, qx, qy, u, v,
+    segments, n_cols, keep, thickness_old, qx_old, qy_old, thickness_new, qx_new, qy_new,
+    factor, static, kind, film, slow_bound, thickness, qx, qy, u, v, moving_segments,
+    moving_rows,
 ):  # fmt: skip
     """``state = keep * old + (1 - keep) * (new with friction factor)``.
 
@@ -1544,10 +1571,20 @@ def combine_stage(
 
     Only the segments' nodes are combined. Returns the number of nodes that
     move (velocity not zero) in the combined state.
+
+    For the rest test of the combined state (see :func:`mark_static`),
+    ``moving_rows`` (one per raster row) is set to 1 for the rows whose
+    every node, as stored, :func:`_moves` against ``slow_bound`` and is not
+    :func:`_held_anyway`, and to 0 for the others; the nodes outside the
+    segments are taken to be dry, as the active region keeps them.
+    ``moving_segments`` (one per segment at least) is its scratch. Found
+    here, where the state is in registers, the rows spare the test a pass
+    over the state.
     """
     moving = 0
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
+        unknown = 0
         for i in range(first, stop):
             active = kind[i] == ACTIVE
             f = 0.0 if static[i] & STATIC else factor[i]
@@ -1565,6 +1602,20 @@ def combine_stage(
             u[i] = ui if active else 0.0
             v[i] = vi if active else 0.0
             moving += active & ((ui != 0.0) | (vi != 0.0))
+            # From the values as stored (rounded to the storage type), which
+            # the rest test reads.
+            unknown += not (
+                _moves(i, thickness, u, v, film, slow_bound)
+                & (not _held_anyway(i, thickness, kind, film))
+            )  # fmt: skip
+        moving_segments[s] = unknown == 0
+    nc = np.uintp(n_cols)
+    moving_rows[:] = 1
+    for s in range(segments.shape[0]):
+        first, stop = segment_bounds(segments, s)
+        if first < stop:
+            for row in range(first // nc, (stop - _ONE) // nc + _ONE):
+                moving_rows[row] &= moving_segments[s]
     return moving
 
 

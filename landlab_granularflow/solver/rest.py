@@ -54,6 +54,9 @@ class RestTest:
     ----------
     n_nodes : int
         Number of nodes.
+    n_rows : int
+        Number of raster rows (the active region has at most one segment
+        per row).
     rest_range : ndarray of float, shape (2, m), or None
         :meth:`EarthPressure.rest_range` of the closure: the coefficients a
         mass at rest may take.
@@ -64,9 +67,12 @@ class RestTest:
     ----------
     static : ndarray of uint8, shape (n_nodes,)
         1 where the last pass holds the cell at rest.
+    moving_rows : ndarray of uint8, shape (n_rows,)
+        The rows that :func:`.kernels.combine_stage` found to move, and
+        ``moving_segments`` its scratch (see :meth:`found_moving_rows`).
     """
 
-    def __init__(self, n_nodes, rest_range, dtype):
+    def __init__(self, n_nodes, n_rows, rest_range, dtype):
         # No columns: the closure's own coefficients (see kernels.mark_static).
         self._k_rest = np.ascontiguousarray(
             np.zeros((2, 0)) if rest_range is None else np.atleast_2d(rest_range), dtype=float
@@ -81,11 +87,52 @@ class RestTest:
         self.static = np.zeros(n_nodes, dtype=np.uint8)
         # The flags of the pass before, which each pass reads.
         self._previous = np.zeros(n_nodes, dtype=np.uint8)
+        self.moving_rows = np.zeros(n_rows, dtype=np.uint8)
+        self.moving_segments = np.zeros(n_rows, dtype=np.uint8)
+        # What moving_rows holds for: the thickness array of the state, the
+        # film thickness and the bound; None if for no state.
+        self._moving_rows_of = None
 
     def forget(self):
         """No cell is held: any cell at rest may be held again."""
         self.static.fill(0)
         self._previous.fill(0)
+        self.forget_moving_rows()
+
+    def forget_moving_rows(self):
+        """The state or the node kinds changed since :meth:`found_moving_rows`."""
+        self._moving_rows_of = None
+
+    def found_moving_rows(self, thickness, film_thickness, slow_bound, looped):
+        """:func:`.kernels.combine_stage` has just set :attr:`moving_rows` for
+        the state of ``thickness``, ``film_thickness`` and ``slow_bound``.
+
+        A pass of :meth:`mark` reads them if it tests that state with that
+        film thickness and bound, and nothing but the combination wrote the
+        state, the velocities or the node kinds in between (the solver calls
+        :meth:`forget_moving_rows` when anything else does). The
+        combination takes the nodes outside its segments to be dry, as the
+        active region keeps them, and dry nodes to move: the rows are kept
+        for no state of a negative film thickness, under which dry nodes do
+        not move, nor on a raster with looped nodes (``looped`` as
+        :meth:`mark` takes it), whose copies of the state the combination
+        does not see.
+        """
+        holds = film_thickness >= 0.0 and not looped[0].size
+        self._moving_rows_of = (thickness, film_thickness, slow_bound) if holds else None
+
+    def slow_bound(self, last_step):
+        """The bound of ``(dt mu_0 N)^2`` at every node that :meth:`mark`
+        tests against after a step of ``last_step`` s (inf if none is known
+        yet)."""
+        if self._friction_bounds is None:
+            return math.inf
+        # No node's dt mu_0 N exceeds it in magnitude: rounding keeps the
+        # order of its operands, so the product of the bounds, in the order
+        # in which kernels._slow multiplies, bounds each node's product.
+        largest_friction, largest_gravity = self._friction_bounds
+        stop_speed = abs(last_step) * largest_friction * largest_gravity
+        return stop_speed * stop_speed
 
     def forget_static_friction(self):
         """The bed changed: ask the basal law for its coefficients again."""
@@ -123,17 +170,18 @@ class RestTest:
         if self._friction_bounds is None:
             normal_gravity = bed[1][kernels.NORMAL_GRAVITY, : self._static_friction.size]
             self._friction_bounds = (_largest(self._static_friction), _largest(normal_gravity))
-        # No node's dt mu_0 N exceeds it in magnitude: rounding keeps the
-        # order of its operands, so the product of the bounds, in the order
-        # in which kernels._slow multiplies, bounds each node's product.
-        largest_friction, largest_gravity = self._friction_bounds
-        stop_speed = abs(settings[2]) * largest_friction * largest_gravity
+        slow_bound = self.slow_bound(settings[2])
+        known = self._moving_rows_of
+        vouched = (
+            known is not None and known[0] is state[0] and known[1:] == (settings[0], slow_bound)
+        )
+        moving_rows = self.moving_rows if vouched else self.moving_rows[:0]
         count = None
         for _ in range(MAX_REST_PASSES):
             self.static, self._previous = self._previous, self.static
             last, count = count, kernels.mark_static(
                 segments, *raster, *state, *bed, self._static_friction, self._k_rest, *settings,
-                stop_speed * stop_speed, self._previous, self.static,
+                slow_bound, moving_rows, self._previous, self.static,
             )  # fmt: skip
             if looped[0].size:
                 kernels.fill_looped(*looped, self.static)

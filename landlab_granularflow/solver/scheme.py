@@ -21,7 +21,9 @@ One stage:
    speeds that choose the step in the first stage; node update without
    friction, the forces projected by ``G^-1``;
 5. basal friction as an implicit projection of the predicted momentum;
-6. SSP-RK2 combination, and the velocities of the combined state.
+6. SSP-RK2 combination, the velocities of the combined state, and the
+   rows of it whose nodes all move too fast to be held, which the rest test
+   of the next stage then does not read.
 
 Rest states. Material is held at rest in two ways, exactly: a held cell
 keeps its thickness and zero velocity bit for bit.
@@ -175,7 +177,7 @@ class FiniteVolumeSolver:
         self._normal_thickness = self._prediction[kernels.PREDICTED_NORMAL_THICKNESS, :n]
         self._factor = np.zeros(n, dtype=self._dtype)
         # Cells that friction holds at rest (see kernels.mark_static).
-        self._rest = RestTest(n, earth_pressure.rest_range(), self._dtype)
+        self._rest = RestTest(n, self._n_rows, earth_pressure.rest_range(), self._dtype)
         # Nodes that moved or changed in the last step (None: no step since
         # the state was set), and the time at which the state came to rest.
         self._moving = None
@@ -215,6 +217,7 @@ class FiniteVolumeSolver:
         if hasattr(self, "_region"):
             self._region.set_tracking(self._track_region and not self._ghosts.size)
             self._rest.forget_static_friction()
+            self._rest.forget_moving_rows()
         self.terrain = terrain
         # Basal pressure per unit bulk density and vertical thickness, for
         # closures that read the pressure (LawInputs.pressure_gravity).
@@ -430,14 +433,14 @@ class FiniteVolumeSolver:
         for _ in range(MAX_STEP_HALVINGS):
             dt, out_first, overshot = self._stage(state, None, longest, time)
             if not overshot:
-                self._combine(0.0, stage, stage)
+                self._combine(0.0, stage, stage, self._last_step)
                 _, out_second, overshot = self._stage(stage, dt, longest, time)
             if not overshot:
                 break
             longest = 0.5 * dt
         else:
             raise self._instability(time, float(self._band_speed.max()), positivity=True)
-        self._moving = self._combine(0.5, state, state)
+        self._moving = self._combine(0.5, state, state, dt)
         self._last_step = dt
         if self.earth_pressure.carries_history:
             self._carry_coefficients(dt)
@@ -459,19 +462,28 @@ class FiniteVolumeSolver:
             self._law_inputs(self.thickness, self._gradients), dt, self._kx, self._ky
         )
 
-    def _combine(self, keep, old, out):
+    def _combine(self, keep, old, out, last_step):
         """SSP-RK2 combination of ``old`` and the prediction into ``out``.
 
-        Also leaves the velocities of ``out`` in :attr:`u` and :attr:`v`;
+        Also leaves the velocities of ``out`` in :attr:`u` and :attr:`v`,
+        and the rows that move in ``out`` for its rest test, which follows a
+        step of ``last_step`` s (see :meth:`.RestTest.found_moving_rows`);
         returns the number of nodes that move in ``out``.
         """
-        return kernels.combine_stage(
-            self.segments, keep, *old, *self._predicted, self._factor, self._rest.static,
-            self._kind, self.film_thickness, *out, self.u, self.v,
+        slow_bound = self._rest.slow_bound(last_step)
+        moving = kernels.combine_stage(
+            self.segments, self._n_cols, keep, *old, *self._predicted, self._factor,
+            self._rest.static, self._kind, self.film_thickness, slow_bound, *out, self.u,
+            self.v, self._rest.moving_segments, self._rest.moving_rows,
         )  # fmt: skip
+        self._rest.found_moving_rows(
+            out[0], self.film_thickness, slow_bound, (self._ghosts, self._partners)
+        )
+        return moving
 
     def _update_velocity(self, thickness, qx, qy):
         """Velocities of a state, residual layers held (see kernels.velocities)."""
+        self._rest.forget_moving_rows()
         kernels.velocities(
             self.segments, thickness, qx, qy, self.film_thickness, self.u, self.v
         )
