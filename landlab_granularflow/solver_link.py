@@ -175,8 +175,10 @@ class SolverLink:
         :meth:`FiniteVolumeSolver.restore
         <landlab_granularflow.solver.FiniteVolumeSolver.restore>` takes them;
         ``film_thickness`` (m) is the residual thickness then in use, or None
-        if none was set yet.
+        if none was set yet. The component may have written the bed of the
+        checkpoint into the fields first: they are read in full.
         """
+        self.fields_changed()
         solver = self.prepare()
         solver.restore(state, last_step, came_to_rest=came_to_rest)
         if film_thickness is not None:

@@ -117,3 +117,18 @@ def test_an_edit_despite_the_promise_is_refused_by_name(name, where, change):
 def test_the_option_is_checked():
     with pytest.raises(ValueError, match="driver_edits must be 'anywhere' or 'none'"):
         v_valley("never")
+
+
+@pytest.mark.parametrize("entrainment", [None, "hungr"])
+def test_a_restore_under_the_promise_is_the_components_own_change(entrainment):
+    erosion = {} if entrainment is None else {"entrainment": entrainment, "growth_rate": 0.01}
+    grid, flow = v_valley("none", **erosion)
+    one_step_calls(flow, 10)
+    snapshot = flow.snapshot()
+    expected = [grid.at_node[name].copy() for name in STATE_FIELDS]
+    one_step_calls(flow, 10)
+    flow.restore(snapshot)  # writes the fields (and the eroded bed) itself
+    for name, values in zip(STATE_FIELDS, expected, strict=True):
+        np.testing.assert_array_equal(grid.at_node[name], values, name)
+    one_step_calls(flow, 5)
+    assert flow.elapsed_time > snapshot["clock"]["elapsed_time"]
