@@ -28,6 +28,7 @@ def _differs(values, other, i):
 
 @nb.njit(inline="always", cache=True, nogil=True)
 def _outside(i, first, stop):
+    """True where node ``i`` lies outside the range ``[first, stop)``."""
     return (i < first) | (i >= stop)
 
 
