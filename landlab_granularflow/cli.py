@@ -31,10 +31,14 @@ FAILED = 1
 BAD_INPUT = runner.BAD_INPUT
 
 _RUN_HELP = """\
-The NetCDF file in the output folder is written frame by frame: at any
-moment it holds every completed output frame, and after each frame a
-checkpoint (NAME.checkpoint.nc for NAME.nc) is written next to it. If the
-run is interrupted (killed, out of time), run the same command with
+A run ends at its duration or, earlier, once a criterion of [run.stop]
+holds (default: rest, or the kinetic energy below 1 %% of its peak);
+--stop momentum=0.01 adds MoT-Voellmy's criterion, --stop
+kinetic_energy=false drops the default one. The NetCDF file in the
+output folder is written frame by frame: every 60 s of wall time
+([output] checkpoint_interval) and at the end, it is published with every
+frame so far, and a checkpoint (NAME.checkpoint.nc for NAME.nc) is written
+next to it. If the run is interrupted (killed, out of time), run the same command with
 --resume: the run continues from the checkpoint, keeps the frames already
 written, and the final file equals that of an uninterrupted run. --resume
 with a longer --duration extends a finished run; without a checkpoint the
@@ -64,6 +68,22 @@ class ProgressBar:
         self._stream.flush()
 
 
+def _stop_override(text):
+    """``CRITERION=VALUE`` of ``--stop`` as ``(criterion, value)``; the value as TOML reads it."""
+    name, sign, value = text.partition("=")
+    words = {"true": True, "false": False}
+    if not sign or not name:
+        raise argparse.ArgumentTypeError(f"expected CRITERION=VALUE, got {text!r}")
+    if value.lower() in words:
+        return name, words[value.lower()]
+    try:
+        return name, float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{name}: expected true, false or a fraction, got {value!r}"
+        ) from None
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="granularflow", description="Granular avalanche and landslide runout on a DEM."
@@ -85,6 +105,15 @@ def _parser():
     )
     for command in (run, demo):
         command.add_argument("--duration", type=float, help="simulated time, s (overrides)")
+        command.add_argument(
+            "--stop",
+            action="append",
+            default=[],
+            metavar="CRITERION=VALUE",
+            type=_stop_override,
+            help="a stop criterion of [run.stop] (overrides; repeatable): rest=true|false, "
+            "kinetic_energy=FRACTION|false, momentum=FRACTION|false",
+        )
         command.add_argument("--quiet", action="store_true", help="no progress bar")
     ensemble = commands.add_parser("ensemble", help="run an ensemble of a configuration on Dask")
     add_ensemble_arguments(ensemble)
@@ -174,6 +203,8 @@ def main(argv=None):
     if output is None:
         output = args.config.parent / f"{args.config.stem}-output"
     overrides = {} if args.duration is None else {"duration": args.duration}
+    if args.stop:
+        overrides["stop"] = dict(args.stop)
     progress = None if args.quiet else ProgressBar()
     resume = args.command == "run" and args.resume
     try:

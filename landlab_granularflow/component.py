@@ -87,6 +87,7 @@ from .rheology.entrainment import build_entrainment
 from .rheology.entrainment import parameter_names as entrainment_parameters
 from .rheology.parameters import law_entries
 from .solver import HazardPeaks
+from .solver.peaks import moving_material
 from .solver_link import SolverLink
 from .validate import angle_in_degrees
 from .validate import positive
@@ -273,6 +274,7 @@ class ShallowGranularFlow(MaterialBudget, Component):
             *(grid.at_node[name] for name in PEAK_FIELDS),
             density=self._density,
             arrival_depth=self._options.arrival_depth,
+            cell_area=grid.dx * grid.dy,
         )
 
     @property
@@ -319,6 +321,46 @@ class ShallowGranularFlow(MaterialBudget, Component):
         The end of the first step after which every velocity was zero.
         """
         return self._link.solver.came_to_rest if self.at_rest else None
+
+    @property
+    def kinetic_energy(self):
+        """Kinetic energy of all the material, ``sum rho H dA |U|^2 / 2``, J.
+
+        ``U`` is the 3-D velocity along the bed and ``H dA`` a node's volume.
+        Updated after every internal step; 0 before the first.
+        """
+        return self._peaks.kinetic_energy
+
+    @property
+    def momentum(self):
+        """Quantity of movement, ``sum rho H dA |U|``, kg m/s (after every internal step).
+
+        The magnitudes are summed, not the vectors: divided by the density
+        it is ``sum h |u| dA`` (m^4/s), the quantity whose decay ends a
+        MoT-Voellmy run.
+        """
+        return self._peaks.momentum
+
+    @property
+    def peak_kinetic_energy(self):
+        """Largest :attr:`kinetic_energy` of the run so far, J (kept by a restart)."""
+        return self._peaks.peak_kinetic_energy
+
+    @property
+    def peak_momentum(self):
+        """Largest :attr:`momentum` of the run so far, kg m/s (kept by a restart)."""
+        return self._peaks.peak_momentum
+
+    def moving_material(self):
+        """Volume (m^3) and largest 3-D speed (m/s) of the material still moving.
+
+        A node moves where its velocity is not zero; friction holds the
+        rest exactly. ``(0.0, 0.0)`` before the first step and at rest.
+        """
+        solver = self._link.solver
+        if solver is None:
+            return 0.0, 0.0
+        return moving_material(solver, self._grid.dx * self._grid.dy)
 
     @property
     def earth_pressure_coefficients(self):
@@ -419,8 +461,8 @@ class ShallowGranularFlow(MaterialBudget, Component):
         """Largest stable internal step for the current state, s (inf if dry)."""
         return self._link.prepare().stable_time_step()
 
-    def run_one_step(self, dt):
-        """Advance the flow by exactly ``dt`` seconds.
+    def run_one_step(self, dt, *, until=None):
+        """Advance the flow by exactly ``dt`` seconds, or until ``until()`` holds.
 
         Internally the step is split into adaptive CFL sub-steps. The depth
         and velocity fields are read at the start (so a driver may change
@@ -434,6 +476,13 @@ class ShallowGranularFlow(MaterialBudget, Component):
         ----------
         dt : float
             Duration, s (>= 0).
+        until : callable, optional
+            Called with no arguments after every internal step, the
+            component's clock, :attr:`kinetic_energy` and :attr:`momentum`
+            then being those of the step's end; the call ends after the
+            first step for which it returns True, :attr:`elapsed_time`
+            reading that step's end (a stop criterion, see
+            :class:`~landlab_granularflow.stopping.StopCriteria`).
         """
         dt = float(dt)
         if not math.isfinite(dt) or dt < 0.0:
@@ -446,8 +495,16 @@ class ShallowGranularFlow(MaterialBudget, Component):
             self._mapped_reloads = self._link.reloads
         if dt == 0.0:
             return
-        steps, outflow, last = self._link.advance(dt, self._time, self._peaks)
-        self._time += dt
+        start = self._time
+        ended = None
+        if until is not None:
+
+            def ended(time):
+                self._time = time  # the criterion reads the clock of the step just taken
+                return until()
+
+        steps, outflow, last, elapsed = self._link.advance(dt, start, self._peaks, ended)
+        self._time = start + dt if elapsed == dt else start + elapsed
         self._outflow += outflow
         self._last_step = last
         self._steps += steps
@@ -479,7 +536,8 @@ class ShallowGranularFlow(MaterialBudget, Component):
             rounded fields); ``maps``: the hazard maps by field name;
             ``clock``: ``elapsed_time``, ``volume_outflow``,
             ``last_substep``, ``substeps``, ``film_thickness`` and
-            ``came_to_rest`` (the last two None while unset); ``bed``: with
+            ``came_to_rest`` (these two None while unset), and the totals
+            :attr:`kinetic_energy`, :attr:`momentum` and their peaks; ``bed``: with
             entrainment the eroded bed (:meth:`BedErosion.snapshot`), else None. All copies.
         """
         return {
@@ -493,6 +551,7 @@ class ShallowGranularFlow(MaterialBudget, Component):
                 "substeps": self._steps,
                 "film_thickness": self._link.film_thickness,
                 "came_to_rest": self.came_to_rest,
+                **self._peaks.totals(),
             },
         }
 
@@ -510,6 +569,7 @@ class ShallowGranularFlow(MaterialBudget, Component):
         self._outflow = float(clock["volume_outflow"])
         self._last_step = float(clock["last_substep"])
         self._steps = int(clock["substeps"])
+        self._peaks.set_totals(clock)
         rest, film = (clock[name] for name in ("came_to_rest", "film_thickness"))
         self._link.restore(
             snapshot["state"],

@@ -5,8 +5,10 @@ the next: :meth:`Recorder.run <landlab_granularflow.io.Recorder.run>`,
 :func:`landlab_granularflow.runner.run` and the members of an ensemble
 (:func:`landlab_granularflow.ensemble.execution.run_member`) all call it.
 It lands the component's clock exactly on each output time, calls a
-callback there (a recorder's ``record``, say), and ends early once nothing
-moves.
+callback there (a recorder's ``record``, say), and ends early at the
+internal step after which a stop criterion holds
+(:class:`~landlab_granularflow.stopping.StopCriteria`: rest, or the
+kinetic energy or the momentum below a fraction of its peak).
 
 Landing exactly on a time
 -------------------------
@@ -21,9 +23,9 @@ the drift that summing steps would bring; :func:`output_times` makes them.
 
 Examples
 --------
-A steep pile on flat ground spreads and stops; the run ends at the first
-output time at which nothing moves, and a recorder takes a frame at every
-output time reached:
+A steep pile on flat ground spreads and stops; the run ends at the step
+after which nothing moves, between two output times, and a recorder takes
+a frame at every output time reached and at that end:
 
 >>> import numpy as np
 >>> from landlab import RasterModelGrid
@@ -35,20 +37,24 @@ output time reached:
 >>> h[:] = np.where(r < 3.0, 3.0 - r, 0.0)
 >>> flow = ShallowGranularFlow(grid, rheology="hydraulic", basal_friction_angle=30.0)
 >>> recorder = Recorder(flow)
->>> advance(flow, [0.25, 0.5, 0.75, 1.0, 1.25, 1.5], callback=recorder.record)
-0.75
->>> recorder.times.tolist()
-[0.0, 0.25, 0.5, 0.75]
->>> flow.at_rest, bool(0.5 < flow.came_to_rest <= 0.75)
-(True, True)
+>>> end = advance(flow, [0.25, 0.5, 0.75, 1.0, 1.25, 1.5], callback=recorder.record)
+>>> recorder.times.tolist()[:3], bool(recorder.times[-1] == end), recorder.times.size
+([0.0, 0.25, 0.5], True, 4)
+>>> flow.at_rest, bool(end == flow.came_to_rest), bool(0.5 < end < 0.75)
+(True, True, True)
 """
 
 import math
 
 import numpy as np
 
+from .stopping import StopCriteria
 
-def advance(flow, times, *, callback=None, stop_at_rest=True):
+#: The criteria :func:`advance` ends a run on by default.
+DEFAULT_STOP = StopCriteria()
+
+
+def advance(flow, times, *, callback=None, stop=DEFAULT_STOP):
     """Advance ``flow`` to each of ``times`` in turn, calling ``callback`` at each.
 
     Parameters
@@ -63,17 +69,20 @@ def advance(flow, times, *, callback=None, stop_at_rest=True):
         time" in the module docstring).
     callback : callable, optional
         Called with no arguments at each output time reached, in order, once
-        the component is there.
-    stop_at_rest : bool, optional
-        End at the first output time at which the component is at rest
-        (``flow.at_rest``; it came to rest, ``flow.came_to_rest``, during
-        the step to that time): its callback is the last. A component at
-        rest from the start is not stepped.
+        the component is there, and once more where a criterion of ``stop``
+        ended the run between two of them.
+    stop : StopCriteria or None, optional
+        End at the first internal step after which one of these criteria
+        holds (default: rest, or the kinetic energy below 1 % of its peak);
+        the clock then reads that step's end, ``stop.reason(flow)`` names
+        the criterion, and the callback is called there. A component that
+        meets one at the start is not stepped. None: run to the last time.
 
     Returns
     -------
     float
-        The component's time at the end: the last output time reached.
+        The component's time at the end: the last output time reached, or
+        the time at which a criterion ended the run.
 
     Raises
     ------
@@ -83,12 +92,15 @@ def advance(flow, times, *, callback=None, stop_at_rest=True):
         the component is not stepped.
     """
     times = _checked_times(times, flow.elapsed_time)
+    until = None if stop is None else (lambda: stop.reason(flow) is not None)
     for time in times:
-        if stop_at_rest and flow.at_rest:
+        if until is not None and until():
             break
-        _step_to(flow, time)
+        _step_to(flow, time, until)
         if callback is not None:
             callback()
+        if flow.elapsed_time != time:
+            break  # a criterion ended the run
     return flow.elapsed_time
 
 
@@ -179,8 +191,8 @@ def _checked_times(times, now):
     return values.tolist()
 
 
-def _step_to(flow, target):
-    """Step the component so that its clock reads exactly ``target``."""
+def _step_to(flow, target, until=None):
+    """Step the component so that its clock reads exactly ``target``, unless ``until()`` holds."""
     now = flow.elapsed_time
     if now == target:
         return
@@ -188,8 +200,8 @@ def _step_to(flow, target):
     if now + dt > target:
         # The clock cannot be stepped back: end one ulp short instead.
         dt = math.nextafter(dt, 0.0)
-    flow.run_one_step(dt)
-    if flow.elapsed_time != target:
+    flow.run_one_step(dt, until=until)
+    if flow.elapsed_time != target and not (until is not None and until()):
         # The difference of two close floats is exact (Sterbenz), so the
         # second step lands on the target.
-        flow.run_one_step(target - flow.elapsed_time)
+        flow.run_one_step(target - flow.elapsed_time, until=until)

@@ -25,13 +25,18 @@ paths are relative to the file::
     # cfl = 0.3                   # a numerical option (NumericalOptions)
 
     [run]
-    duration = 120.0              # s, simulated
+    duration = 120.0              # s, simulated: the latest end
     output_interval = 5.0         # s, between frames of the NetCDF file
-    stop_at_rest = true           # end early once no material moves
+
+    [run.stop]                    # end earlier, on the first that holds (default)
+    rest = true                   # nothing moves
+    kinetic_energy = 0.01         # below 1 % of its peak (false: not this one)
+    # momentum = 0.01             # rho sum H |U| dA below 1 % of its peak
 
     [output]
     netcdf = "runout.nc"          # in the output folder
     maps = true                   # PNG hazard maps next to it
+    # checkpoint_interval = 60.0  # s of wall time between checkpoints (0: every frame)
 
     # [entrainment]               # optional: bed entrainment (entrainment_table)
     # law = "hungr"               # growth_rate, ...; soil_depth = 2.0 (m) or a raster
@@ -50,16 +55,30 @@ component's ``options``) or a parameter that a selected law declares, of
 the type of its default) and names the file, the
 entry and what it must be; :func:`run` does the job and returns its summary.
 
+When a run ends
+---------------
+A run ends at its ``duration`` or, earlier, at the internal step after
+which a criterion of ``[run.stop]`` holds
+(:class:`~landlab_granularflow.stopping.StopCriteria`; by default rest, or
+the kinetic energy below 1 % of its peak, as AvaFrame's com1DFA ends its
+runs; ``momentum = 0.01`` is MoT-Voellmy's criterion). ``stop_at_rest``
+in ``[run]`` is an older spelling of ``[run.stop] rest``. The run's last
+frame is taken there, and the summary and the NetCDF file's attributes
+(``end_reason``, ``end_time``, ``moving_volume``, ``moving_max_speed``)
+say why and when it ended and how much was still moving.
+
 Output and restart
 ------------------
 With an output folder, :func:`run` writes the NetCDF file frame by frame
 (a :class:`~landlab_granularflow.io.Recorder` with a ``path``, advanced by
-:func:`~landlab_granularflow.driver.advance` to each output time): at any
-moment it holds every completed frame. After each frame is on disk, a
-checkpoint of the component
+:func:`~landlab_granularflow.driver.advance` to each output time). Every
+``checkpoint_interval`` seconds of wall time (``[output]``, default 60;
+0: at every frame), and at the end, the file is published with every
+frame so far and a checkpoint of the component
 (:func:`~landlab_granularflow.io.checkpoint.write_checkpoint`) is
-written next to it, ``runout.checkpoint.nc`` for ``runout.nc``. A run that
-is killed leaves both; ``run(config, folder, resume=True)`` (on the command
+written next to it, ``runout.checkpoint.nc`` for ``runout.nc``: writing
+them at every frame would cost as much as the solver on a real path. A
+run that is killed leaves both; ``run(config, folder, resume=True)`` (on the command
 line ``granularflow run CONFIG.toml --resume``) continues it from the
 checkpoint, keeps the frames written up to it and appends the new ones. The
 final file equals that of a run that was never interrupted (every variable
@@ -100,6 +119,8 @@ from .release import THICKNESS_CONVENTIONS
 from .release import release_from_mask
 from .release import release_from_polygon
 from .release import release_from_raster
+from .stopping import DURATION
+from .stopping import StopCriteria
 
 #: Depth (m) that counts as deposit or as reached, for the summary.
 DEPOSIT_DEPTH = 0.05
@@ -107,6 +128,8 @@ DEPOSIT_DEPTH = 0.05
 CHECKPOINT_SUFFIX = ".checkpoint.nc"
 #: Exits listed by :func:`format_summary`, the largest first.
 LISTED_EXITS = 3
+#: Wall time between checkpoints by default, s.
+CHECKPOINT_INTERVAL = 60.0
 
 _RELEASE_KINDS = ("raster", "polygon", "mask")
 _DEM_FORMATS = sorted(set(FORMAT_OF_SUFFIX.values()))
@@ -145,6 +168,10 @@ _KINDS = {
                    f"one of {list(THICKNESS_CONVENTIONS)}"),
     "polygon": (_is_polygon, "a polygon file (a string) or a list of [x, y] vertices"),
     "boolean": (lambda value: isinstance(value, bool), "true or false"),
+    "wall_seconds": (lambda value: _is_finite_number(value) and value >= 0.0,
+                     "a number of seconds of wall time >= 0"),
+    "criteria": (lambda value: isinstance(value, dict),
+                 "a table of stop criteria ([run.stop])"),
 }  # fmt: skip
 #: The entries of each table and their kinds; [model] is checked against the component.
 _SECTIONS = {
@@ -154,8 +181,9 @@ _SECTIONS = {
                 "thickness": "thickness", "thickness_attribute": "name",
                 "thickness_is": "convention"},
     "model": None,
-    "run": {"duration": "seconds", "output_interval": "seconds", "stop_at_rest": "boolean"},
-    "output": {"netcdf": "path", "maps": "boolean"},
+    "run": {"duration": "seconds", "output_interval": "seconds", "stop_at_rest": "boolean",
+            "stop": "criteria"},
+    "output": {"netcdf": "path", "maps": "boolean", "checkpoint_interval": "wall_seconds"},
     "ensemble": None,  # read and checked by landlab_granularflow.ensemble
     "entrainment": None,  # checked by landlab_granularflow.entrainment_table
 }  # fmt: skip
@@ -179,12 +207,14 @@ class RunConfig:
         Keywords of :class:`ShallowGranularFlow`.
     duration, output_interval : float
         Simulated seconds.
-    stop_at_rest : bool
-        End once no material moves.
+    stop : StopCriteria
+        The criteria that end the run before its duration.
     netcdf : str
         File name of the NetCDF output, in the output folder.
     maps : bool
         Also write PNG hazard maps.
+    checkpoint_interval : float
+        Wall time between checkpoints, s (0: at every frame).
     entrainment : dict
         The checked ``[entrainment]`` table (:mod:`~landlab_granularflow.entrainment_table`).
     """
@@ -194,9 +224,10 @@ class RunConfig:
     model: dict = field(default_factory=dict)
     duration: float = 60.0
     output_interval: float = 5.0
-    stop_at_rest: bool = True
+    stop: StopCriteria = field(default_factory=StopCriteria)
     netcdf: str = "runout.nc"
     maps: bool = True
+    checkpoint_interval: float = CHECKPOINT_INTERVAL
     entrainment: dict = field(default_factory=dict)
 
 
@@ -208,7 +239,8 @@ def load_config(path, **overrides):
     path : str or os.PathLike
         The ``.toml`` file.
     **overrides
-        Values that replace those of the ``[run]`` table (``duration=10``).
+        Values that replace those of the ``[run]`` table (``duration=10``);
+        ``stop``, a table, replaces the criteria it names in ``[run.stop]``.
 
     Returns
     -------
@@ -240,7 +272,11 @@ def load_config(path, **overrides):
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"{str(path)!r} is not valid TOML: {error}") from None
     if overrides:
-        table["run"] = {**table.get("run", {}), **overrides}
+        run_table = table.get("run", {})
+        stop = overrides.pop("stop", None)
+        if stop is not None and isinstance(run_table.get("stop", {}), dict):
+            overrides["stop"] = {**run_table.get("stop", {}), **stop}
+        table["run"] = {**run_table, **overrides}
     _check_entries(table, path)
     folder = path.parent
     dem = dict(table.get("dem", {}))
@@ -256,9 +292,10 @@ def load_config(path, **overrides):
         model=dict(table.get("model", {})),
         duration=float(run_table.get("duration", RunConfig.duration)),
         output_interval=float(run_table.get("output_interval", RunConfig.output_interval)),
-        stop_at_rest=run_table.get("stop_at_rest", RunConfig.stop_at_rest),
+        stop=_stop_criteria(run_table, path),
         netcdf=output.get("netcdf", RunConfig.netcdf),
         maps=output.get("maps", RunConfig.maps),
+        checkpoint_interval=float(output.get("checkpoint_interval", CHECKPOINT_INTERVAL)),
         entrainment=check_entrainment_table(table.get("entrainment"), folder, str(path)),
     )
     build_component_keywords(config.model, where=str(path))
@@ -288,6 +325,21 @@ def _check_entries(table, path):
                 raise ConfigError(
                     f"{str(path)!r}: [{section}] {entry} must be {description} (got {value!r})"
                 )
+
+
+def _stop_criteria(run_table, path):
+    """The criteria of ``[run.stop]``, or of the older ``stop_at_rest``."""
+    table = dict(run_table.get("stop", {}))
+    if "stop_at_rest" in run_table:
+        if "rest" in table:
+            raise ConfigError(
+                f"{str(path)!r}: [run] stop_at_rest and [run.stop] rest say the same; give one"
+            )
+        table["rest"] = run_table["stop_at_rest"]
+    try:
+        return StopCriteria.from_table(table, where=f"{str(path)!r}: [run.stop]")
+    except ValueError as error:
+        raise ConfigError(str(error)) from None
 
 
 def _release_table(release, folder, path):
@@ -398,7 +450,12 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         outflow left (``outflow_at_node``, ``outflow_by_edge`` and
         ``outflow_exits``, see :func:`summarize`), ``simulated_time``
         (s), ``at_rest`` (bool), ``came_to_rest`` (the simulated time from
-        which nothing moved, s, or None), ``steps``, ``resumed_from`` (the
+        which nothing moved, s, or None), ``end_reason`` (the criterion
+        that ended the run, see
+        :meth:`~landlab_granularflow.stopping.StopCriteria.reason`, or
+        ``"duration"``), ``stop_criteria`` (in words), ``moving_volume``
+        and ``moving_max_speed`` (m^3 and m/s of the material still moving
+        at the end), ``steps``, ``resumed_from`` (the
         time of the checkpoint the run continued from, s, or None),
         ``wall_time`` (s, of this call's simulation) and the ``files``
         written.
@@ -424,23 +481,38 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         recorder, checkpoint, resumed = _recorder(flow, config, folder, resume)
         resumed_from = flow.elapsed_time if resumed else None
     tracker = OutflowTracker(flow)
+    saved = [time.perf_counter()]  # wall time of the last checkpoint
+
+    def save():
+        recorder.publish()
+        write_checkpoint(flow, checkpoint)
+        saved[0] = time.perf_counter()
 
     def at_stop():
         # The stops are the output times and the end; the end takes no frame.
         recorder.record_if_due()
         tracker.update()
-        if checkpoint is not None:
-            write_checkpoint(flow, checkpoint)
+        if checkpoint is not None and time.perf_counter() - saved[0] >= config.checkpoint_interval:
+            save()
         if progress is not None:
             progress(flow.elapsed_time, config.duration)
 
     start = time.perf_counter()
     with recorder:
         stops = recorder.stops(config.duration)
-        advance(flow, stops, callback=at_stop, stop_at_rest=config.stop_at_rest)
+        advance(flow, stops, callback=at_stop, stop=config.stop)
+        reason = config.stop.reason(flow) or DURATION
+        if reason != DURATION and recorder.times[-1] < flow.elapsed_time:
+            recorder.record()  # the step a criterion ended the run at
+        recorder.mark_end(reason, config.stop)
+        if checkpoint is not None:
+            save()
         wall = time.perf_counter() - start
     summary = summarize(grid, flow, released, outflow_at_node=tracker.at_node)
+    moving_volume, moving_speed = flow.moving_material()
     summary.update(wall_time=wall, at_rest=flow.at_rest, came_to_rest=flow.came_to_rest,
+                   end_reason=reason, stop_criteria=config.stop.describe(),
+                   moving_volume=moving_volume, moving_max_speed=moving_speed,
                    resumed_from=resumed_from, files=[])  # fmt: skip
     if output_dir is not None:
         summary["files"] = [Path(recorder.path), checkpoint, *write_maps(recorder, folder, config)]
@@ -465,14 +537,17 @@ def _recorder(flow, config, folder, resume):
     checkpoint = checkpoint_path(netcdf)
     if not (resume and checkpoint.is_file()):
         checkpoint.unlink(missing_ok=True)
-        return Recorder(flow, interval=config.output_interval, path=netcdf), checkpoint, False
+        recorder = Recorder(
+            flow, interval=config.output_interval, path=netcdf, publish_frames=False
+        )
+        return recorder, checkpoint, False
     if not netcdf.is_file():
         raise ValueError(
             f"cannot resume from {str(checkpoint)!r}: the run's NetCDF file {str(netcdf)!r} "
             "is missing"
         )
     read_checkpoint(flow, checkpoint)
-    return Recorder.resume(flow, netcdf), checkpoint, True
+    return Recorder.resume(flow, netcdf, publish_frames=False), checkpoint, True
 
 
 def summarize(grid, flow, released, *, outflow_at_node=None):
@@ -547,8 +622,6 @@ def write_maps(recorder, folder, config):
 
 def format_summary(summary):
     """The summary as lines of text for the command line."""
-    rest = summary.get("came_to_rest")
-    state = "still moving" if rest is None else f"came to rest at t = {rest:g} s"
     lines = [
         f"released {summary['released']:.6g} m3, deposited {summary['deposited']:.6g} m3, "
         f"out of the grid {summary['outflow']:.6g} m3 (balance error "
@@ -556,8 +629,9 @@ def format_summary(summary):
         f"runout length {summary['runout_length']:.1f} m, drop height "
         f"{summary['drop_height']:.1f} m, reach angle {summary['reach_angle']:.1f} deg",
         f"maximum speed {summary['max_speed']:.2f} m/s",
-        f"{summary['simulated_time']:g} s simulated ({state}) "
-        f"in {summary['steps']} steps, {summary['wall_time']:.1f} s wall time",
+        f"{summary['simulated_time']:g} s simulated in {summary['steps']} steps, "
+        f"{summary['wall_time']:.1f} s wall time",
+        _end_line(summary),
     ]
     if summary["resumed_from"] is not None:
         lines.append(f"resumed from the checkpoint at t = {summary['resumed_from']:g} s")
@@ -574,6 +648,24 @@ def format_summary(summary):
         )
     lines += [f"wrote {path}" for path in summary["files"]]
     return lines
+
+
+def _end_line(summary):
+    """Why the run ended, and what still moved."""
+    end = summary["end_reason"]
+    why = {
+        "rest": f"came to rest at t = {summary.get('came_to_rest') or 0.0:g} s",
+        "kinetic_energy": "its kinetic energy fell below the stop fraction of its peak",
+        "momentum": "its momentum fell below the stop fraction of its peak",
+        DURATION: "it reached its duration",
+    }[end]
+    line = f"ended at t = {summary['simulated_time']:g} s: {why}"
+    if summary["moving_volume"] > 0.0:
+        line += (
+            f"; still moving: {summary['moving_volume']:.4g} m3, at up to "
+            f"{summary['moving_max_speed']:.2f} m/s"
+        )
+    return line + f" (stop criteria: {summary['stop_criteria']})"
 
 
 def _outflow_lines(summary):

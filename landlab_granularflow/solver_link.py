@@ -120,8 +120,11 @@ class SolverLink:
         """Compare every node of the fields with the solver at the next :meth:`prepare`."""
         self._synced = False
 
-    def advance(self, dt, time, peaks):
-        """Advance the prepared solver by ``dt`` s from ``time`` s; its ``(steps, outflow, last)``.
+    def advance(self, dt, time, peaks, until=None):
+        """Advance the prepared solver by ``dt`` s from ``time`` s, or until ``until()`` holds.
+
+        Returns the solver's ``(steps, outflow, last, elapsed)`` (see
+        :meth:`.solver.scheme.FiniteVolumeSolver.advance`).
 
         Raises
         ------
@@ -132,7 +135,9 @@ class SolverLink:
         if self._erosion is not None:
             self._erosion.begin()
         try:
-            steps, outflow, last = self.solver.advance(dt, start_time=time, peaks=peaks)
+            steps, outflow, last, elapsed = self.solver.advance(
+                dt, start_time=time, peaks=peaks, until=until
+            )
         except NumericalInstabilityError as error:
             # The fields still hold the state at the start of the call; the
             # next call starts from them, not from the broken solver state.
@@ -149,7 +154,7 @@ class SolverLink:
             ) from None
         if self._erosion is not None and self._erosion.changed:
             self._follow_bed(last)
-        return steps, outflow, last
+        return steps, outflow, last, elapsed
 
     def _follow_bed(self, last_step):
         """Rebuild the geometry from the eroded DEM, keeping the solver's state exactly.

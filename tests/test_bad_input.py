@@ -119,7 +119,7 @@ MODEL = "basal_friction_angle = 20.0"
         # unknown entries
         ([(RUN, f"{RUN}\ndurations = 5.0")],
          "unknown entry ['durations'] in [run]; allowed: ['duration', 'output_interval', "
-         "'stop_at_rest']"),
+         "'stop', 'stop_at_rest']"),
         ([(RELEASE, f"{RELEASE}\nheight = 1.0")], "unknown entry ['height'] in [release]"),
         ([('path = "dem.asc"', 'path = "dem.asc"\nresolution = 2.0')],
          "unknown entry ['resolution'] in [dem]; allowed: ['band', 'format', 'nodata', "

@@ -9,6 +9,7 @@ from landlab import RasterModelGrid
 from landlab_granularflow import Recorder
 from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow.driver import advance
+from landlab_granularflow.stopping import StopCriteria
 from tests.test_resume import slope_flow  # a block sliding on a walled slope: it moves for seconds
 
 
@@ -60,27 +61,25 @@ def test_a_time_equal_to_the_components_is_reached_without_a_step():
     assert calls == [0.5] and flow.substeps == substeps
 
 
-def test_the_run_ends_at_the_first_output_time_at_rest():
+def test_the_run_ends_at_the_step_it_comes_to_rest_between_output_times():
     flow = pile_flow()
     times = [0.25 * k for k in range(1, 9)]
     seen = []
     end = advance(flow, times, callback=lambda: seen.append(flow.elapsed_time))
-    assert flow.at_rest
-    rest = flow.came_to_rest
-    first_at_rest = min(time for time in times if time >= rest)
-    assert end == first_at_rest == flow.elapsed_time == 0.75
-    assert 0.5 < rest <= 0.75
-    assert seen == [0.25, 0.5, 0.75]  # the callback of the last time, and no later one
+    assert flow.at_rest and StopCriteria().reason(flow) == "rest"
+    assert end == flow.came_to_rest == flow.elapsed_time
+    assert 0.5 < end < 0.75
+    assert seen == [0.25, 0.5, end]  # every output time reached, then the end
     # At rest from the start: nothing is stepped and nothing called back.
-    assert advance(flow, [1.0, 2.0], callback=lambda: seen.append(flow.elapsed_time)) == 0.75
-    assert seen == [0.25, 0.5, 0.75] and flow.elapsed_time == 0.75
+    assert advance(flow, [1.0, 2.0], callback=lambda: seen.append(flow.elapsed_time)) == end
+    assert seen == [0.25, 0.5, end] and flow.elapsed_time == end
 
 
-def test_without_stop_at_rest_the_run_goes_to_the_last_time():
+def test_without_stop_criteria_the_run_goes_to_the_last_time():
     flow = pile_flow()
     times = [0.25 * k for k in range(1, 9)]
     seen = []
-    end = advance(flow, times, callback=lambda: seen.append(flow.elapsed_time), stop_at_rest=False)
+    end = advance(flow, times, callback=lambda: seen.append(flow.elapsed_time), stop=None)
     assert end == 2.0 and seen == times
     assert flow.at_rest and flow.came_to_rest < 1.0
 

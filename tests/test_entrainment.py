@@ -474,7 +474,8 @@ class Interrupted(Exception):
 
 def test_an_interrupted_run_with_entrainment_resumes_bit_for_bit(config, tmp_path):
     edited(config, ("[run]", ENTRAINMENT + "\n[run]"), ("duration = 2.0", "duration = 4.0"),
-           ("output_interval = 1.0", "output_interval = 0.5"))  # fmt: skip
+           ("output_interval = 1.0", "output_interval = 0.5"),
+           ("maps = false", "maps = false\ncheckpoint_interval = 0.0"))  # at every frame
     whole = runner.run(config, tmp_path / "whole")
 
     def interrupt(elapsed, duration):

@@ -36,8 +36,9 @@ N_FRAMES = round(DURATION / INTERVAL) + 1
 #: Longest wait for the first frames (the numba kernels may have to compile).
 STARTUP_TIMEOUT = 600.0
 
-# The demo's slope and release, kept moving past its stop (stop_at_rest =
-# false) so that the run lasts a few seconds of wall time.
+# The demo's slope and release, kept moving past its stop (no stop
+# criterion) so that the run lasts a few seconds of wall time, with a
+# checkpoint at every frame so that a kill leaves one early.
 CONFIG = """
 [dem]
 path = "{data}/demo_slope.asc"
@@ -53,11 +54,15 @@ internal_friction_angle = 32.0
 [run]
 duration = {duration}
 output_interval = {interval}
-stop_at_rest = false
+
+[run.stop]
+rest = false
+kinetic_energy = false
 
 [output]
 netcdf = "slide.nc"
 maps = false
+checkpoint_interval = 0.0
 """
 
 
@@ -181,7 +186,7 @@ def test_resume_without_a_checkpoint_starts_again(config, tmp_path, capsys):
 
 def test_resuming_a_run_that_came_to_rest_changes_nothing(config, tmp_path):
     at_rest = tmp_path / "at_rest.toml"
-    at_rest.write_text(config.read_text().replace("stop_at_rest = false", "stop_at_rest = true"))
+    at_rest.write_text(config.read_text().replace("rest = false", "rest = true"))
     command = ["run", str(at_rest), "--output", str(tmp_path / "out"), "--quiet",
                "--duration", "60"]  # fmt: skip
     assert cli.main(command) == 0
@@ -264,5 +269,5 @@ def test_resume_needs_the_volume_series(tmp_path):
     with Recorder(slope_flow(), interval=0.5, path=path) as recorder:
         recorder.run(0.5)
     write_run(read_run(path).drop_vars("volume"), path)  # a file without the series
-    with pytest.raises(ValueError, match=r"run.nc': it has no volume series \['volume'\]"):
+    with pytest.raises(ValueError, match=r"run.nc': it has no series \['volume'\] to continue"):
         Recorder.resume(slope_flow(), path)

@@ -77,6 +77,13 @@ def combine(ensemble, base, results, maps):
         np.array([results[i].get("error", "") for i in range(n)], dtype=str),
         {"long_name": "Error of a failed member (empty if it succeeded)"},
     )
+    data_vars["end_reason"] = (
+        ("member",),
+        np.array([results[i]["summary"]["end_reason"] if i in ok else "" for i in range(n)],
+                 dtype=str),
+        {"long_name": "What ended the member's run: a stop criterion of stop_criteria, or "
+                      "duration (empty for a failed member)"},
+    )  # fmt: skip
     for name in ("elevation", "node_status", "crs"):
         if name in base:
             data_vars[name] = base[name]
@@ -132,7 +139,7 @@ def _global_attrs(ensemble, base, n_failed):
         releases=", ".join(ensemble.releases),
         duration=config.duration,
         output_interval=config.output_interval,
-        stop_at_rest=str(config.stop_at_rest),
+        stop_criteria=config.stop.describe(),
         comment="parameter_* attributes are those of the base run; the varied parameters "
         "are coordinates along member",
         attribute_units="; ".join(f"{k}: {v}" for k, v in units.items()),

@@ -11,6 +11,7 @@ from .. import runner
 from ..driver import advance
 from ..driver import output_times
 from ..io.schema import HAZARD_VARIABLES
+from ..stopping import DURATION
 from .dataset import SUMMARY_VARIABLES
 from .dataset import base_dataset
 from .dataset import combine
@@ -51,8 +52,8 @@ def run_member(member, *, maps=MEMBER_MAPS, numba_threads=1):
         ``index``, and either ``maps`` (name to a ``(rows, columns)`` array,
         row 0 south) and ``summary`` (the scalars of
         :func:`~landlab_granularflow.runner.summarize` with ``at_rest``,
-        ``came_to_rest`` and ``wall_time``), or ``error`` (``"ExceptionType: message"``) if the
-        run raised.
+        ``came_to_rest``, ``end_reason`` and ``wall_time``), or ``error``
+        (``"ExceptionType: message"``) if the run raised.
 
     Examples
     --------
@@ -75,6 +76,7 @@ def run_member(member, *, maps=MEMBER_MAPS, numba_threads=1):
         released = _scale_release(grid, released, member)
         _advance(flow, member.config)
         summary = runner.summarize(grid, flow, released)
+        summary["end_reason"] = member.config.stop.reason(flow) or DURATION
         summary["at_rest"] = flow.at_rest
         summary["came_to_rest"] = math.nan if flow.came_to_rest is None else flow.came_to_rest
         fields = {**HAZARD_VARIABLES, "final_depth": "granular_flow__depth"}
@@ -111,7 +113,7 @@ def _scale_release(grid, released, member):
 def _advance(flow, config):
     """Step the flow through the run as :func:`runner.run` does, recording nothing."""
     times = output_times(config.duration, config.output_interval)
-    advance(flow, times, stop_at_rest=config.stop_at_rest)
+    advance(flow, times, stop=config.stop)
 
 
 def _plain_summary(summary):
@@ -119,6 +121,7 @@ def _plain_summary(summary):
     plain["peak_speed"] = float(summary["max_speed"])
     plain["steps"] = int(summary["steps"])
     plain["at_rest"] = bool(summary["at_rest"])
+    plain["end_reason"] = summary["end_reason"]
     return plain
 
 

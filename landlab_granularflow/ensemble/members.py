@@ -324,7 +324,7 @@ class Ensemble:
             model=model,
             duration=base.duration,
             output_interval=base.output_interval,
-            stop_at_rest=base.stop_at_rest,
+            stop=base.stop,
             netcdf=base.netcdf,
             maps=False,
             entrainment=entrainment,

@@ -22,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from ..fields import PEAK_FIELDS
+from ..solver.peaks import TOTALS
 
 #: The ``checkpoint_of`` attribute that marks a checkpoint file.
 CHECKPOINT_OF = "ShallowGranularFlow"
@@ -29,7 +30,7 @@ CHECKPOINT_OF = "ShallowGranularFlow"
 STATE = ("thickness", "qx", "qy", "u", "v", "kx", "ky")
 #: The clock of a snapshot, one attribute each.
 CLOCK = ("elapsed_time", "volume_outflow", "last_substep", "substeps", "film_thickness",
-         "came_to_rest")  # fmt: skip
+         "came_to_rest", *TOTALS)  # fmt: skip
 #: Clock entries that may be None, stored as -1 (an attribute cannot be None).
 OPTIONAL_CLOCK = ("film_thickness", "came_to_rest")
 #: Prefix of the variables that hold the eroded bed of a run with entrainment.
@@ -138,7 +139,9 @@ def read_checkpoint(flow, path):
                  if name.startswith(BED_PREFIX)]  # fmt: skip
         fields = {name: checkpoint[BED_PREFIX + name].values for name in names}
         bed = {"fields": fields, "volume": float(checkpoint.attrs[ENTRAINED])}
-    clock = {name: checkpoint.attrs.get(name, -1.0) for name in CLOCK}
+    # A checkpoint written before the totals were kept has none: 0 J is a
+    # peak the run's next step replaces.
+    clock = {name: checkpoint.attrs.get(name, 0.0 if name in TOTALS else -1.0) for name in CLOCK}
     for name in OPTIONAL_CLOCK:
         if clock[name] < 0.0:
             clock[name] = None

@@ -16,13 +16,20 @@ from landlab import RasterModelGrid
 
 from .georeference import set_crs
 
+#: Frames per chunk of a variable of time alone (a series, and time itself):
+#: a file grows a frame at a time, and chunks of one value would be slow.
+SERIES_CHUNK = 512
+
 
 def write_run(ds, path, *, complevel=4):
     """Write a run's dataset to a compressed NetCDF-4 file.
 
     Every variable is zlib-compressed (with the shuffle filter); ``time`` is
-    the unlimited dimension; ``arrival_time`` keeps NaN as its ``_FillValue``
-    and no other variable has one. The file is written as ``<path>.partial``
+    the unlimited dimension, and a series (a variable of time alone) is
+    chunked by :data:`SERIES_CHUNK` frames whatever its length, so that a
+    file appended to frame by frame is laid out as one written at once;
+    ``arrival_time`` keeps NaN as its ``_FillValue`` and no other variable
+    has one. The file is written as ``<path>.partial``
     and renamed, so an interrupted write leaves ``path`` as it was.
 
     Parameters
@@ -47,6 +54,8 @@ def write_run(ds, path, *, complevel=4):
         encoding[name] = {"_FillValue": fill}
         if variable.ndim > 0 and name not in ds.dims:
             encoding[name].update(zlib=True, shuffle=True, complevel=complevel)
+        if variable.dims == ("time",):
+            encoding[name]["chunksizes"] = (SERIES_CHUNK,)
     unlimited = ("time",) if "time" in ds.dims else None
     return replace_atomically(
         path,

@@ -15,22 +15,25 @@ Interrupt-safe output
 ---------------------
 A recorder given a ``path`` writes every frame to disk as it is recorded,
 so that a run killed at any moment leaves at ``path`` a readable file with
-every completed frame and the hazard maps, volumes and ``elapsed_time`` as
-of the last one. The frames are appended to a working copy,
-``<path>.working`` (a NetCDF-4 file opened, extended and closed again for
-each frame: the compression costs one frame, not the whole run), which is
-then copied to ``<path>.partial`` and renamed over ``path``. A rename is
-atomic, so ``path`` is always either the previous complete file or the new
-one; only the working copy can be broken by a kill, and it is rebuilt from
-``path`` on resume. A frame of three fields on a 160 x 600 grid costs
-45 to 65 ms, the same at the 40th frame as at the second (rewriting the
-whole file instead would cost 0.17 to 0.27 s at 11 frames, and 10 to 15 ms
-more with each frame).
-The copy is a plain copy of the compressed file, cheap for outputs of
-moderate size (tens of MB); for much larger ones, record fewer frames or
-fields. :meth:`Recorder.close` writes the final file with
-:func:`write_run` (what :meth:`Recorder.to_netcdf` writes) and removes the
-working copy; :meth:`Recorder.resume` continues recording into the file of
+the frames up to the last one *published* and the hazard maps, volumes and
+``elapsed_time`` as of it. The frames are appended to a working copy,
+``<path>.working``, a NetCDF-4 file held open between frames: a frame
+costs the compression of its own fields (a few ms on a 500 x 500 grid,
+where the flow covers a few percent of it), not a pass over the file. To
+publish (:meth:`Recorder.publish`), the recorder writes the hazard maps
+and the attributes into the working copy, closes it, copies it to
+``<path>.partial`` and renames that over ``path``. A rename is atomic, so
+``path`` is always either the previous published file or the new one;
+only the working copy can be broken by a kill, and it is rebuilt from
+``path`` on resume. By default every frame is published as it is
+recorded; with ``publish_frames=False`` a driver publishes when it
+chooses (:func:`landlab_granularflow.runner.run` does so with each
+checkpoint, by wall time), for the copy costs a pass over the file.
+:meth:`Recorder.close` writes the maps and attributes of the component now
+into the working copy and renames it to ``path``: the final file, with
+what :meth:`Recorder.to_netcdf` would write, without writing it again.
+After an error the frames recorded are published before the working copy
+is dropped. :meth:`Recorder.resume` continues recording into the file of
 an interrupted run. The files survive the process being killed, not a
 power failure (nothing is synced to the disk).
 """
@@ -65,9 +68,9 @@ from .schema import is_geographic
 from .schema import map_variables
 from .schema import parameter_attributes
 from .schema import parameter_variables
+from .schema import run_series
 from .schema import series_variables
 from .schema import variable_name
-from .schema import volume_budget
 
 #: Fields recorded by default.
 DEFAULT_FIELDS = ("granular_flow__depth", "granular_flow__x_velocity", "granular_flow__y_velocity")
@@ -106,6 +109,9 @@ class Recorder:
         "Interrupt-safe output" in the module docstring); :meth:`close`,
         or the end of a ``with`` block, writes the final file. None keeps
         the frames in memory only (write them with :meth:`to_netcdf`).
+    publish_frames : bool, optional
+        With a ``path``, publish the file at ``path`` after every frame
+        (default); False leaves that to :meth:`publish` and :meth:`close`.
 
     Examples
     --------
@@ -149,15 +155,18 @@ class Recorder:
     [1.0, 1.25, 1.5]
     """
 
-    def __init__(self, flow, *, interval=None, fields=DEFAULT_FIELDS, crs=None, path=None):
-        self._configure(flow, interval, fields, crs, path)
+    def __init__(
+        self, flow, *, interval=None, fields=DEFAULT_FIELDS, crs=None, path=None,
+        publish_frames=True,
+    ):  # fmt: skip
+        self._configure(flow, interval, fields, crs, path, publish_frames)
         self._start = flow.elapsed_time
         self._released = flow.total_volume
         grid = flow.grid
         self._elevation = grid.at_node[ELEVATION_FIELD].reshape(grid.shape).copy()
         self._sample()
 
-    def _configure(self, flow, interval, fields, crs, path):
+    def _configure(self, flow, interval, fields, crs, path, publish_frames):
         """Check and keep the settings; no frame yet."""
         if not isinstance(flow, ShallowGranularFlow):
             raise ValueError(f"flow must be a ShallowGranularFlow (got {type(flow).__name__})")
@@ -168,14 +177,17 @@ class Recorder:
         self._grid_mapping = crs_variable(self._crs)  # checks it early
         self._path = None if path is None else os.fspath(path)
         self._working = None if path is None else self._path + ".working"
+        self._publish_frames = bool(publish_frames)
+        self._open = None  # the working copy, open between frames
+        self._end = None  # how the run ended (see mark_end)
         self._drop_working_copy()  # one left by a killed run is not this recording's
         self._next = 1  # index k of the next output time t0 + k * interval
         self._times = []
         self._frames = {field: [] for field in self._fields}
-        self._series = {name: [] for name in volume_budget(flow)}
+        self._series = {name: [] for name in run_series(flow)}
 
     @classmethod
-    def resume(cls, flow, path):
+    def resume(cls, flow, path, *, publish_frames=True):
         """Continue recording into the file of an interrupted run.
 
         ``flow`` must be the run's component brought back to a time of the
@@ -195,6 +207,8 @@ class Recorder:
             The component, at the time to continue from.
         path : str or os.PathLike
             The NetCDF file of the run (written with ``path=``).
+        publish_frames : bool, optional
+            As for a new recorder.
 
         Returns
         -------
@@ -221,7 +235,8 @@ class Recorder:
         interval = ds.attrs["output_interval"]
         crs = ds["crs"].attrs.get("landlab_crs") if "crs" in ds else None
         recorder = cls.__new__(cls)
-        recorder._configure(flow, None if interval == "None" else interval, fields, crs, path)
+        interval = None if interval == "None" else interval
+        recorder._configure(flow, interval, fields, crs, path, publish_frames)
         recorder._start = float(ds.attrs["recording_start_time"])
         recorder._released = float(ds.attrs["released_volume"])
         recorder._times = times[kept].tolist()
@@ -237,7 +252,7 @@ class Recorder:
                 f"{where}: it has no frame at {missing!r} s, an output time before the "
                 f"component's time ({flow.elapsed_time!r} s)"
             )
-        recorder._stream()
+        recorder._stream(publish=True)
         return recorder
 
     @property
@@ -362,7 +377,7 @@ class Recorder:
         self._skip_passed_outputs()
         self.record_if_due()
         end = snapped_end(self._flow.elapsed_time + duration, self._interval, self._start)
-        advance(self._flow, self.stops(end), callback=self.record_if_due, stop_at_rest=False)
+        advance(self._flow, self.stops(end), callback=self.record_if_due, stop=None)
         if self._times[-1] < end and (sample_end or self._interval is None):
             self._sample()
 
@@ -405,12 +420,44 @@ class Recorder:
         """
         return write_run(self.to_dataset(), path, complevel=complevel)
 
-    def close(self):
-        """Write the final file to :attr:`path` and remove the working copy.
+    def mark_end(self, reason, criteria):
+        """Record in the file's attributes that the run ended now, and why.
 
-        The final file is what :meth:`to_netcdf` writes (compressed, the
-        hazard maps and volumes of the component now). Frames recorded
-        afterwards are streamed again. Without a path, nothing is written.
+        Parameters
+        ----------
+        reason : str
+            The criterion that ended it (see
+            :meth:`~landlab_granularflow.stopping.StopCriteria.reason`), or
+            ``"duration"``.
+        criteria : StopCriteria or None
+            The criteria the run was given.
+        """
+        volume, speed = self._flow.moving_material()
+        self._end = {
+            "end_reason": reason,
+            "end_time": self._flow.elapsed_time,
+            "stop_criteria": "none (the duration)" if criteria is None else criteria.describe(),
+            "moving_volume": volume,
+            "moving_max_speed": speed,
+        }
+
+    def publish(self):
+        """Publish the frames recorded so far at :attr:`path` (see the module docstring).
+
+        The hazard maps, volumes and attributes are those of the component
+        now. Without a path, nothing is written.
+        """
+        if self._path is None:
+            return
+        self._finish_working_copy()
+        replace_atomically(self._path, lambda partial: shutil.copyfile(self._working, partial))
+
+    def close(self):
+        """Write the final file to :attr:`path`; the working copy becomes it.
+
+        The final file holds what :meth:`to_netcdf` writes (the hazard maps
+        and volumes of the component now). Frames recorded afterwards are
+        streamed again. Without a path, nothing is written.
 
         Returns
         -------
@@ -419,19 +466,27 @@ class Recorder:
         """
         if self._path is None:
             return None
-        written = self.to_netcdf(self._path)
-        self._drop_working_copy()
-        return written
+        if not os.path.exists(self._working):
+            write_run(self.to_dataset(), self._working)
+        self._finish_working_copy()
+        os.replace(self._working, self._path)
+        return self._path
 
     def __enter__(self):
         return self
 
     def __exit__(self, kind, error, traceback):
-        """Close on success; after an error keep the file of the last complete frame."""
+        """Close on success; after an error publish the frames recorded and drop the copy.
+
+        After an interrupt (``KeyboardInterrupt``, say) the working copy may
+        be half written: the file keeps the last frame published instead.
+        """
         if kind is None:
             self.close()
-        else:
-            self._drop_working_copy()
+            return
+        if issubclass(kind, Exception) and self._path is not None:
+            self.publish()
+        self._drop_working_copy()
 
     # -- internals ---------------------------------------------------------
 
@@ -446,8 +501,8 @@ class Recorder:
         replace = bool(self._times) and time == self._times[-1]
         sampled = [(self._frames[field], grid.at_node[field].reshape(grid.shape).copy())
                    for field in self._fields]  # fmt: skip
-        volumes = volume_budget(self._flow)
-        sampled += [(self._series[name], value) for name, value in volumes.items()]
+        series = run_series(self._flow)
+        sampled += [(self._series[name], value) for name, value in series.items()]
         for frames, value in sampled:
             if replace:
                 frames[-1] = value
@@ -457,30 +512,42 @@ class Recorder:
             self._times.append(time)
         self._move_schedule_past(time)
         if self._path is not None:
-            self._stream()
+            self._stream(publish=self._publish_frames)
 
     def _drop_working_copy(self):
+        if self._open is not None:
+            self._open.close()
+            self._open = None
         if self._working is not None:
             Path(self._working).unlink(missing_ok=True)
 
-    def _stream(self):
-        """Put the last frame into the working copy and publish the copy at :attr:`path`."""
-        working = self._working
-        if os.path.exists(working):
-            self._append_last_frame(working)
+    def _stream(self, publish):
+        """Put the last frame into the working copy; publish the copy at :attr:`path` if asked."""
+        if self._open is not None or os.path.exists(self._working):
+            self._append_last_frame()
         else:
-            write_run(self.to_dataset(), working)
-        replace_atomically(self._path, lambda partial: shutil.copyfile(working, partial))
+            write_run(self.to_dataset(), self._working)
+        if publish:
+            self.publish()
 
-    def _append_last_frame(self, working):
-        """Write the last frame, the maps and the attributes into the working copy."""
+    def _append_last_frame(self):
+        """Write the last frame and its series into the working copy (opened if closed)."""
+        if self._open is None:
+            self._open = netCDF4.Dataset(self._working, "a")
+        nc = self._open
         index = len(self._times) - 1
-        with netCDF4.Dataset(working, "a") as nc:
-            nc["time"][index] = self._times[index]
-            for field in self._fields:
-                nc[variable_name(field)][index] = self._frames[field][index]
-            for name, values in self._series.items():
-                nc[name][index] = values[index]
+        nc["time"][index] = self._times[index]
+        for field in self._fields:
+            nc[variable_name(field)][index] = self._frames[field][index]
+        for name, values in self._series.items():
+            nc[name][index] = values[index]
+
+    def _finish_working_copy(self):
+        """Write the maps and attributes of now into the working copy, and close it."""
+        if self._open is None:
+            self._open = netCDF4.Dataset(self._working, "a")
+        nc, self._open = self._open, None
+        with nc:
             for name, (_, values, _) in map_variables(self._flow.grid, {}, self._elevation).items():
                 nc[name][:] = values
             nc.setncatts(self._global_attrs())
@@ -507,6 +574,7 @@ class Recorder:
             recording_start_time=self._start,
             output_interval=self._interval,
             released_volume=self._released,
+            end=self._end,
         )
 
 
@@ -566,9 +634,9 @@ def _check_same_run(ds, flow, where):
     if not any(dem is not None and np.array_equal(ds["elevation"].values.ravel(), dem)
                for dem in dems):  # fmt: skip
         raise ValueError(f"{where}: it was recorded on another DEM ({ELEVATION_FIELD} differs)")
-    missing = [name for name in volume_budget(flow) if name not in ds]
+    missing = [name for name in run_series(flow) if name not in ds]
     if missing:
-        raise ValueError(f"{where}: it has no volume series {missing} to continue")
+        raise ValueError(f"{where}: it has no series {missing} to continue")
     expected = parameter_attributes(flow.parameters, grid.shape)
     found = {name: value for name, value in ds.attrs.items() if name.startswith(PARAMETER_PREFIX)}
     differ = [name for name in sorted(expected.keys() | found.keys())

@@ -94,6 +94,11 @@ ATTRIBUTE_UNITS = {
     "final_volume": "m3",
     "outflow_volume": "m3",
     "entrained_volume": "m3",
+    "peak_kinetic_energy": "J",
+    "peak_momentum": "kg m s-1",
+    "end_time": "s",
+    "moving_volume": "m3",
+    "moving_max_speed": "m s-1",
     "grid_dx": "m",
     "grid_dy": "m",
     "grid_x_of_lower_left": "m",
@@ -106,6 +111,11 @@ VOLUME_SERIES = {
     "volume": "Volume of material on the grid",
     "outflow_volume": "Volume that has left the grid through open boundaries",
     "entrained_volume": "Volume of flow that bed entrainment has added",
+}
+#: The series of the flow's movement, (time,): long names and units.
+MOTION_SERIES = {
+    "kinetic_energy": ("Kinetic energy of the material, sum rho H dA |U|^2 / 2", "J"),
+    "momentum": ("Quantity of movement of the material, sum rho H dA |U|", "kg m s-1"),
 }
 _DEPTH = "granular_flow__depth"
 _STATUS_FLAGS = (0, 1, 2, 3, 4)
@@ -141,6 +151,18 @@ def field_attributes(grid, field):
     }
 
 
+def run_series(flow):
+    """The values of every series of ``flow`` now, by variable name.
+
+    The volumes of :func:`volume_budget` (m3), then :data:`MOTION_SERIES`.
+    """
+    return {
+        **volume_budget(flow),
+        "kinetic_energy": flow.kinetic_energy,
+        "momentum": flow.momentum,
+    }
+
+
 def volume_budget(flow):
     """The volumes of :data:`VOLUME_SERIES` of ``flow`` now, m3, by variable name.
 
@@ -162,10 +184,12 @@ def volume_budget(flow):
 
 
 def series_variables(series):
-    """The volume series, (time,), from the values of each frame by variable name."""
+    """The series, (time,), from the values of each frame by variable name."""
+    described = {name: (long_name, "m3") for name, long_name in VOLUME_SERIES.items()}
+    described.update(MOTION_SERIES)
     return {
         name: (("time",), np.array(values, dtype=float),
-               {"units": "m3", "long_name": VOLUME_SERIES[name]})
+               {"units": described[name][1], "long_name": described[name][0]})
         for name, values in series.items()
     }  # fmt: skip
 
@@ -232,8 +256,13 @@ def coordinates(grid, times, geographic=False):
     return coords
 
 
-def global_attributes(flow, *, recording_start_time, output_interval, released_volume):
-    """The global attributes of a run: conventions, clock, volume budget, grid, parameters."""
+def global_attributes(flow, *, recording_start_time, output_interval, released_volume, end=None):
+    """The global attributes of a run: conventions, clock, volume budget, grid, parameters.
+
+    ``end``: how the run ended, attributes by name (``end_reason``,
+    ``end_time``, ``stop_criteria``, ``moving_volume``, ``moving_max_speed``),
+    once it has.
+    """
     grid = flow.grid
     attrs = {
         "Conventions": "CF-1.8",
@@ -251,6 +280,9 @@ def global_attributes(flow, *, recording_start_time, output_interval, released_v
         "final_volume": flow.total_volume,
         "outflow_volume": flow.volume_outflow,
         **({} if flow.entrainment is None else {"entrained_volume": flow.entrained_volume}),
+        "peak_kinetic_energy": flow.peak_kinetic_energy,
+        "peak_momentum": flow.peak_momentum,
+        **(end or {}),
         "grid_dx": float(grid.dx),
         "grid_dy": float(grid.dy),
         "grid_x_of_lower_left": float(grid.xy_of_lower_left[0]),

@@ -1621,18 +1621,28 @@ def combine_stage(
 
 @nb.njit(**_PAR)
 def update_peaks(
-    segments, time, thickness, u, v, terrain, kind, density, arrival_depth,
-    max_depth, max_speed, max_pressure, max_momentum_flux, arrival_time,
+    segments, n_cols, time, thickness, u, v, terrain, kind, density, arrival_depth,
+    max_depth, max_speed, max_pressure, max_momentum_flux, arrival_time, row_energy,
+    row_movement,
 ):  # fmt: skip
-    """Running hazard maps at the segments' nodes (bed-normal depth h = c H).
+    """Running hazard maps at the segments' nodes (bed-normal depth h = c H), and row totals.
 
     The speed, pressure and momentum-flux maps count only material deeper
     than ``arrival_depth``: thinner films carry no hazard, and their
     velocities ``q / H`` (of a small momentum over a small thickness) can
     flash to hundreds of m/s at the sharp edge of a fresh release.
+
+    ``row_energy`` and ``row_movement`` (one entry per raster row) take the
+    row's ``sum H |U|^2`` and ``sum H |U|`` over all its material, each
+    summed in node order: a dry node adds an exact zero, so the totals do
+    not depend on how far the segment reaches beyond the material, nor on
+    the threads. Each segment lies in one row, and no row has two (see
+    :mod:`.region`); entries of rows without a segment are left as they are.
     """
     for s in nb.prange(segments.shape[0]):
         first, stop = segment_bounds(segments, s)
+        energy = 0.0
+        movement = 0.0
         for i in range(first, stop):
             if kind[i] != ACTIVE:
                 continue
@@ -1640,13 +1650,19 @@ def update_peaks(
             ui = u[i]
             vi = v[i]
             w = ui * terrain[SLOPE_X, i] + vi * terrain[SLOPE_Y, i]
-            speed2 = ui * ui + vi * vi + w * w if depth > arrival_depth else 0.0
+            moving2 = ui * ui + vi * vi + w * w
+            energy += thickness[i] * moving2
+            movement += thickness[i] * math.sqrt(moving2)
+            speed2 = moving2 if depth > arrival_depth else 0.0
             max_depth[i] = max(max_depth[i], depth)
             max_speed[i] = max(max_speed[i], math.sqrt(speed2))
             max_pressure[i] = max(max_pressure[i], density * speed2)
             max_momentum_flux[i] = max(max_momentum_flux[i], depth * speed2)
             if depth > arrival_depth and np.isnan(arrival_time[i]):
                 arrival_time[i] = time
+        row = segments[s, 0] // n_cols
+        row_energy[row] = energy
+        row_movement[row] = movement
 
 
 @nb.njit(cache=True, nogil=True)

@@ -1,6 +1,7 @@
-"""Running hazard maps: peak depth, speed, pressure, momentum flux, arrival."""
+"""Running hazard maps (peak depth, speed, pressure, momentum flux, arrival) and flow totals."""
 
 from dataclasses import dataclass
+from dataclasses import field
 
 import numpy as np
 
@@ -9,7 +10,7 @@ from . import _kernels as kernels
 
 @dataclass
 class HazardPeaks:
-    """Arrays of running maxima, updated in place after every solver step.
+    """Arrays of running maxima, and the flow's totals, updated after every solver step.
 
     Attributes
     ----------
@@ -28,6 +29,16 @@ class HazardPeaks:
     arrival_depth : float
         Depth threshold of the arrival time, m; the speed, pressure and
         momentum-flux maps count only material deeper than this.
+    cell_area : float
+        Horizontal area of a cell, m^2: a node's volume is ``H`` times it.
+    kinetic_energy : float
+        ``sum rho V |U|^2 / 2`` over all the material as last updated, J
+        (``V = H dA``, the volume of a node's material).
+    momentum : float
+        ``sum rho V |U|``, kg m/s: the magnitudes summed, not the vectors
+        (MoT-Voellmy's quantity of movement ``sum h |u| dA`` times the density).
+    peak_kinetic_energy, peak_momentum : float
+        The largest of each since the maps were started.
     """
 
     max_depth: np.ndarray
@@ -37,11 +48,24 @@ class HazardPeaks:
     arrival_time: np.ndarray
     density: float
     arrival_depth: float
+    cell_area: float = 1.0
+    kinetic_energy: float = 0.0
+    momentum: float = 0.0
+    peak_kinetic_energy: float = 0.0
+    peak_momentum: float = 0.0
+    _rows: np.ndarray = field(default=None, repr=False)
 
     def update(self, time, solver):
-        """Fold the solver's current state, at ``time`` (s), into the maps."""
+        """Fold the solver's current state, at ``time`` (s), into the maps and the totals."""
+        n_rows, n_cols = solver.shape
+        if self._rows is None or self._rows.shape[1] != n_rows:
+            self._rows = np.zeros((2, n_rows))
+        else:
+            # Rows outside the region hold no material.
+            self._rows.fill(0.0)
         kernels.update_peaks(
             solver.segments,
+            n_cols,
             time,
             solver.thickness,
             solver.u,
@@ -55,4 +79,42 @@ class HazardPeaks:
             self.max_pressure,
             self.max_momentum_flux,
             self.arrival_time,
+            self._rows[0],
+            self._rows[1],
         )
+        # np.sum of an array of fixed length adds in a fixed order: the
+        # totals are the same whatever the region and the threads.
+        mass = self.density * self.cell_area
+        self.kinetic_energy = 0.5 * mass * float(np.sum(self._rows[0]))
+        self.momentum = mass * float(np.sum(self._rows[1]))
+        self.peak_kinetic_energy = max(self.peak_kinetic_energy, self.kinetic_energy)
+        self.peak_momentum = max(self.peak_momentum, self.momentum)
+
+    def totals(self):
+        """The totals and their peaks by name, for a snapshot (see :meth:`set_totals`)."""
+        return {name: getattr(self, name) for name in TOTALS}
+
+    def set_totals(self, totals):
+        """Set the totals and their peaks from :meth:`totals` of the same run."""
+        for name in TOTALS:
+            setattr(self, name, float(totals[name]))
+
+
+#: The totals of :class:`HazardPeaks` that a restart keeps.
+TOTALS = ("kinetic_energy", "momentum", "peak_kinetic_energy", "peak_momentum")
+
+
+def moving_material(solver, cell_area):
+    """Volume (m^3) and largest 3-D speed (m/s) of the material that moves.
+
+    A node moves where its velocity is not zero: friction holds the rest
+    (static cells and residual films have exactly zero velocity).
+    """
+    table = solver.terrain.table
+    u, v = solver.u, solver.v
+    n_nodes = u.size  # the table's rows are padded beyond the nodes
+    w = u * table[kernels.SLOPE_X, :n_nodes] + v * table[kernels.SLOPE_Y, :n_nodes]
+    speed = np.sqrt(u * u + v * v + w * w)
+    moving = (solver.kind == kernels.ACTIVE) & (solver.thickness > 0.0) & (speed > 0.0)
+    volume = float(np.sum(solver.thickness[moving]) * cell_area)
+    return volume, float(speed[moving].max()) if moving.any() else 0.0

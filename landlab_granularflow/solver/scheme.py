@@ -369,8 +369,8 @@ class FiniteVolumeSolver:
         self._sweep(state)
         return self._cfl_step(math.inf, math.nan)
 
-    def advance(self, duration, *, start_time=0.0, peaks=None):
-        """Advance the state by exactly ``duration`` seconds.
+    def advance(self, duration, *, start_time=0.0, peaks=None, until=None):
+        """Advance the state by exactly ``duration`` seconds, or until ``until()`` holds.
 
         A state at rest (see :attr:`at_rest`) is not stepped further;
         :attr:`came_to_rest` is then the time (on the clock of
@@ -384,6 +384,12 @@ class FiniteVolumeSolver:
             Time of the current state, s, for the hazard maps.
         peaks : HazardPeaks, optional
             Running maxima updated after every step.
+        until : callable, optional
+            Called as ``until(time)`` after every step but one that ends
+            the call anyway, ``time`` being the step's end (on the clock of
+            ``start_time``) and ``peaks`` updated; the call ends after the
+            first step for which it returns True (a stop criterion, see
+            :mod:`landlab_granularflow.stopping`).
 
         Returns
         -------
@@ -393,11 +399,16 @@ class FiniteVolumeSolver:
             Volume that left through open boundaries, m^3.
         last_step : float
             Length of the last step taken (this call's or before), s.
+        elapsed : float
+            Time simulated, s: ``duration``, or less where ``until`` ended
+            the call (or the state came to rest: it is then at rest for the
+            rest of ``duration``, and ``duration`` is returned).
         """
         elapsed = 0.0
         steps = 0
         outflow = 0.0
         dt = self._last_step
+        ended = False
         while elapsed < duration:
             if self.at_rest:
                 break
@@ -411,11 +422,16 @@ class FiniteVolumeSolver:
             steps += 1
             if peaks is not None:
                 peaks.update(start_time + elapsed, self)
+            if until is not None and elapsed < duration and until(start_time + elapsed):
+                ended = True
+                break
+        if not ended:
+            elapsed = duration
         if self._ghosts.size:
             # The looped nodes show the state they stand for.
             for values in (self.thickness, self.qx, self.qy, self.u, self.v, self._kx, self._ky):
                 kernels.fill_looped(self._ghosts, self._partners, values)
-        return steps, outflow, dt
+        return steps, outflow, dt, elapsed
 
     def _step(self, remaining, time):
         """One SSP-RK2 step of at most ``remaining`` s; returns its length and outflow.
