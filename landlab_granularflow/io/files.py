@@ -16,12 +16,16 @@ from landlab import RasterModelGrid
 
 from .georeference import set_crs
 
+#: zlib level of a run file: a run's frames are mostly dry, and level 1
+#: compresses them nearly as well as level 4 in half the time (a frame of a
+#: real 5 m path: 12 ms against 24, the file 16 % larger).
+COMPLEVEL = 1
 #: Frames per chunk of a variable of time alone (a series, and time itself):
 #: a file grows a frame at a time, and chunks of one value would be slow.
 SERIES_CHUNK = 512
 
 
-def write_run(ds, path, *, complevel=4):
+def write_run(ds, path, *, complevel=COMPLEVEL):
     """Write a run's dataset to a compressed NetCDF-4 file.
 
     Every variable is zlib-compressed (with the shuffle filter); ``time`` is

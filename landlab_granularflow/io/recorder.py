@@ -52,6 +52,7 @@ from ..component import ShallowGranularFlow
 from ..driver import advance
 from ..driver import output_times
 from ..driver import snapped_end
+from .files import COMPLEVEL
 from .files import empty_grid
 from .files import read_run
 from .files import replace_atomically
@@ -410,7 +411,7 @@ class Recorder:
         coords = coordinates(grid, self.times, geographic=is_geographic(self._crs))
         return xr.Dataset(data_vars, coords=coords, attrs=self._global_attrs())
 
-    def to_netcdf(self, path, *, complevel=4):
+    def to_netcdf(self, path, *, complevel=COMPLEVEL):
         """Write :meth:`to_dataset` to a NetCDF-4 file with :func:`write_run`.
 
         Returns
