@@ -10,8 +10,9 @@ Each ``CONFIG.toml`` is a run file of ``granularflow run`` on a real DEM
 Voellmy friction and 5 s frames). With ``--threads`` numba threads, for
 each file the script
 
-1. compiles (or loads from the numba cache) every kernel the run needs with
-   a run of one simulated second, not timed;
+1. compiles (or loads from the numba cache) every kernel the run needs, and
+   imports what writing a file needs, with a run of one simulated second
+   into a temporary folder, not timed;
 2. times the *solver*: the run built from the file, advanced through its
    output times by :func:`landlab_granularflow.driver.advance` with its
    stop criteria (``--stop`` overrides them, as on the command line),
@@ -21,11 +22,15 @@ each file the script
    steps, and ``sum of wet nodes over the steps / solver time`` is the
    solver's rate in wet-cell updates per second;
 4. times the *whole run*, :func:`landlab_granularflow.runner.run` into a
-   temporary folder (the frames, the checkpoints and the final file, as
-   ``granularflow run`` writes them): the output's share of the wall time
-   is ``1 - solver time / run time``;
+   temporary folder (reading the inputs; the frames, the checkpoints and
+   the final file, as ``granularflow run`` writes them), and the reading
+   of the inputs alone (:func:`~landlab_granularflow.runner.build_run`):
+   the output's share of the run's wall time is what is left of it once
+   the solver and the reading are taken off;
 
-then it times the fully wet case of ``throughput.py`` (``--size`` squared
+and repeats steps 2 (without the count) and 4 ``--repeats`` times,
+alternately, keeping the fastest of each (the machines are shared). Then
+it times the fully wet case of ``throughput.py`` (``--size`` squared
 nodes, ``--steps`` steps, the fastest of ``--repeats``) on the same
 threads, and reports each path's rate as a ratio to it: the fraction of
 the fully wet rate that a step keeps on the path's few, scattered wet
@@ -81,20 +86,28 @@ def solver_run(config, count_wet=False):
     return flow, None, wet[0]
 
 
-def measure_path(path, threads, stop):
+def measure_path(path, threads, stop, repeats):
     config = runner.load_config(path)
     if stop:
         config = replace(config, stop=StopCriteria.from_table({**config.stop.as_table(), **stop}))
-    runner.run(replace(config, duration=WARM_UP))  # compiles, not timed
-    flow, solver_wall, _ = solver_run(config)
+    with tempfile.TemporaryDirectory() as folder:  # compiles and imports, not timed
+        runner.run(replace(config, duration=WARM_UP), folder)
     counted, _, wet_updates = solver_run(config, count_wet=True)
-    if counted.substeps != flow.substeps or counted.elapsed_time != flow.elapsed_time:
-        raise RuntimeError("the counting run took other steps than the timed one")
-    with tempfile.TemporaryDirectory() as folder:
+    builds, solvers, runs = [], [], []
+    for _ in range(repeats):  # alternately, the fastest of each
         start = time.perf_counter()
-        summary = runner.run(config, folder)
-        run_wall = time.perf_counter() - start
-        written = sum(f.stat().st_size for f in Path(folder).iterdir()) / 1e6
+        runner.build_run(config)
+        builds.append(time.perf_counter() - start)
+        flow, wall, _ = solver_run(config)
+        solvers.append(wall)
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            summary = runner.run(config, folder)
+            runs.append(time.perf_counter() - start)
+            written = sum(f.stat().st_size for f in Path(folder).iterdir()) / 1e6
+        if (counted.substeps, counted.elapsed_time) != (flow.substeps, flow.elapsed_time):
+            raise RuntimeError("the counting run took other steps than the timed one")
+    build_wall, solver_wall, run_wall = min(builds), min(solvers), min(runs)
     return {
         "path": Path(path).parent.name or str(path),
         "threads": threads,
@@ -106,8 +119,8 @@ def measure_path(path, threads, stop):
         "solver_s": solver_wall,
         "rate": wet_updates / solver_wall,
         "run_s": run_wall,
-        "runner_s": summary["wall_time"],
-        "output_share": 1.0 - solver_wall / run_wall,
+        "build_s": build_wall,
+        "output_share": (run_wall - build_wall - solver_wall) / run_wall,
         "written_mb": written,
         "same_end": summary["simulated_time"] == flow.elapsed_time,
     }
@@ -133,22 +146,25 @@ def main(argv=None):
                         metavar="CRITERION=VALUE", help="override a stop criterion")
     parser.add_argument("--size", type=int, default=1000, help="fully wet case, nodes a side")
     parser.add_argument("--steps", type=int, default=10, help="fully wet case, steps a repeat")
-    parser.add_argument("--repeats", type=int, default=3, help="fully wet case, repeats")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="repeats of each timing, the fastest kept")
     args = parser.parse_args(argv)
     numba.set_num_threads(args.threads)
-    results = [measure_path(path, args.threads, dict(args.stop)) for path in args.configs]
+    results = [measure_path(path, args.threads, dict(args.stop), args.repeats)
+               for path in args.configs]
     best, median = fully_wet_rate(args.size, args.steps, args.repeats)
     print(f"numba threads {args.threads}; fully wet {args.size}^2: fastest "
           f"{best / 1e6:.2f} M cell-updates/s, median {median / 1e6:.2f}")
     header = ("path", "end (s)", "by", "steps", "wet/step", "solver (s)", "M wet/s",
-              "ratio", "run (s)", "output")
+              "ratio", "run (s)", "inputs (s)", "output")
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
     for r in results:
         ended = r["end"] if r["end"] != DURATION else "duration"
         print(f"| {r['path']} | {r['end_time']:.1f} | {ended} | {r['steps']} | "
               f"{r['mean_wet']:.0f} | {r['solver_s']:.2f} | {r['rate'] / 1e6:.2f} | "
-              f"{r['rate'] / best:.2f} | {r['run_s']:.2f} | {100 * r['output_share']:.0f} % |")
+              f"{r['rate'] / best:.2f} | {r['run_s']:.2f} | {r['build_s']:.2f} | "
+              f"{100 * r['output_share']:.0f} % |")
         if not r["same_end"]:
             print(f"  {r['path']}: the run ended elsewhere than the solver alone")
     print(f"stop criteria: {results[0]['stop']}; output: {results[0]['written_mb']:.0f} MB "

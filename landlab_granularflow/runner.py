@@ -84,7 +84,7 @@ checkpoint, keeps the frames written up to it and appends the new ones. The
 final file equals that of a run that was never interrupted (every variable
 and time, bit for bit). Resume with the configuration of the interrupted
 run; a longer ``duration`` extends a finished run. Without a checkpoint
-(a run killed before its first output) the run starts from the beginning.
+the run starts from the beginning.
 """
 
 import math
@@ -487,6 +487,9 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         recorder.publish()
         write_checkpoint(flow, checkpoint)
         saved[0] = time.perf_counter()
+
+    if checkpoint is not None and not resumed:
+        save()  # a run killed before its first checkpoint leaves a file too
 
     def at_stop():
         # The stops are the output times and the end; the end takes no frame.

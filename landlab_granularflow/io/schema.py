@@ -20,6 +20,9 @@ variable               dimensions     content
 ``outflow_volume``     (time,)        volume that has left the grid, m3
 ``entrained_volume``   (time,)        with entrainment: volume of flow the
                                       bed has added, m3
+``kinetic_energy``     (time,)        kinetic energy of the material, J
+``momentum``           (time,)        its momentum ``rho sum H |U| dA``,
+                                      kg m s-1 (magnitudes summed)
 ``elevation``          (y, x)         ``topographic__elevation`` at the
                                       start of the recording, m
 ``node_status``        (y, x)         Landlab's node status (CF flags)
@@ -59,7 +62,13 @@ variables that stand for a Landlab field name it in ``landlab_field``. Global at
 ``"True"``, ``"False"``), the grid's origin and spacing, and the volume
 budget (``released_volume`` at the start of the recording,
 ``final_volume``, ``outflow_volume`` and, with entrainment,
-``entrained_volume`` when the dataset was made). Global attributes carry
+``entrained_volume`` when the dataset was made), the peaks of the two
+motion series over every internal step (``peak_kinetic_energy``,
+``peak_momentum``: a frame need not fall on them), and, once the run has
+ended, how it ended: ``end_reason`` (the stop criterion that held, or
+``"duration"``), ``end_time``, ``stop_criteria`` (in words) and the
+material still moving then (``moving_volume``, ``moving_max_speed``).
+Global attributes carry
 no units of their own: times are s, volumes m3, lengths m, and the
 ``attribute_units`` attribute lists the units of each one that is a
 quantity, the scalar parameters included.
