@@ -51,6 +51,114 @@ touches is allocated in the constructor; the kernels allocate nothing.
 Every step visits only the tiles near material, the
 :class:`~.region.ActiveRegion`, found again before each step; its results
 are those of a sweep of the whole raster.
+
+Numerical treatments
+--------------------
+Where the scheme departs from plain MUSCL-Rusanov finite volumes with
+SSP-RK2 steps, and why. Each entry gives what the treatment does, its
+switch (a :class:`~landlab_granularflow.options.NumericalOptions` field or
+a component keyword; "none" if it is always on) and the tests that bound
+its effect.
+
+*Metric fit* (:func:`._kernels._metric_fit`). The curvature term of the
+form-B equations, a cell-centred source, is multiplied by ``exp(-x^2)``,
+``x`` the turn it gives the flow across one cell; where it would speed the
+flow up it is also divided by ``1 + x d``, and in a concave cell it is at
+most the cell's inflow over its outflow rate. Why: at a break of slope
+sharper than a cell (the edge or the foot of a rock step) the source
+turns the flow without bound, and a flight of steps would make energy.
+Switch: none. Where the bed is smooth it changes the term by about
+``x^2`` where the term slows the flow and by about ``x`` where it speeds
+it up, so it vanishes as the spacing shrinks (``x`` is proportional to
+it), at first order in the second case; on planes ``x = 0``.
+Tests: ``tests/verification/test_rough_terrain.py`` (no speed above the
+free fall of the relief, no energy made without friction).
+
+*Speed slope* (:func:`landlab_granularflow.terrain._speed_slope`). The
+slope that turns a node's horizontal velocity into its 3-D speed (for
+friction, the hazard maps and the totals) is the central slope, but no
+steeper than the gentler of the node's two facets where both fall the
+same way. Why: at a rock step the central slope averages the face and the
+bench, and material on the bench would be given the face's vertical
+speed. Switch: none; on a plane the three slopes agree. Tests:
+``tests/verification/test_rough_terrain.py``; the planar cases of
+``tests/verification/test_dem_metric.py``.
+
+*Residual layer* (:func:`._kernels.combine_stage`). Material no thicker
+than the film thickness keeps zero velocity, sends nothing across its
+faces and is taken along upwind by a flow that arrives over it. Why: the
+velocity ``q / H`` of a vanishing layer is not defined, and such films
+would otherwise creep for ever at the fronts. Switch: ``film_thickness``
+(default 5e-4 times the thickest release of the first step). Tests:
+``tests/verification/test_rest_states.py`` (a layer of twice the thickness
+slides as the plane says; a residual layer is taken along).
+
+*Static cells and the static-face lock* (:mod:`.rest`,
+:func:`._kernels.mark_static`). A cell at rest that friction holds
+against gravity and every admissible pressure of its neighbours is
+static: its faces send nothing and its momentum is zero; a moving
+neighbour's material enters it upwind. Why: the centred flux of a face
+between a pile and a thin moving edge carries material up a flank
+steeper than the friction angle for ever, so deposits never came to rest
+(see the rest states above). Switch: none; on a plane steeper than the
+friction angle no cell is ever static. Tests:
+``tests/verification/test_rest_states.py`` (deposits come to rest, with
+the runout of the scheme without the test), ``test_stopping.py`` and
+``test_dam_breaks.py`` in ``tests/verification``.
+
+*Step bounded by the acceleration* (:meth:`FiniteVolumeSolver._cfl_step`).
+Besides the CFL condition the step is at most ``sqrt(cfl min(dx, dy) /
+a)``, ``a`` the largest driving acceleration of the bed. Why: a mass that
+starts from rest has no wave speed to limit its first steps, and its
+second stage would overshoot. Switch: ``cfl``. Tests: the releases from
+rest of ``tests/verification/test_dem_metric.py`` and
+``test_friction.py`` keep their tolerances.
+
+*Step halving for positivity* (:meth:`FiniteVolumeSolver._step`). A step
+whose stage would drive a wet cell below zero thickness is taken again,
+half as long, up to :data:`MAX_STEP_HALVINGS` times, after which the
+solver raises :class:`.instability.NumericalInstabilityError`. Why:
+clipping a negative thickness would create mass. Switch: none. Tests:
+``tests/verification/test_invariants.py`` (mass to round-off).
+
+*Runaway check* (:attr:`FiniteVolumeSolver.speed_limit`). A wave speed
+above ten times the free-fall speed of the relief and the thickest
+material, and above 1000 m/s, stops the run with
+:class:`.instability.NumericalInstabilityError`, which names the node and
+the time. Why: no flow can be faster than a fall through the whole
+relief; such a speed is a breakdown of the numerics, and a run that went
+on would write nonsense maps. Switch: none (the component sets it).
+Tests: ``tests/test_robustness.py``.
+
+*Hazard maps above the arrival depth* (:func:`._kernels.update_peaks`).
+The peak speed, pressure and momentum flux count only material deeper
+than ``arrival_depth``. Why: the velocities of the thinnest films at the
+sharp edge of a fresh release flash to hundreds of m/s and carry no
+hazard. Switch: ``arrival_depth`` (default 0.01 m). The totals that end
+a run (:mod:`landlab_granularflow.stopping`) count all the material.
+
+*Implicit friction* (step 5 above; the basal laws of
+:mod:`landlab_granularflow.rheology`). Basal friction is applied after the
+node update, as a projection of the predicted momentum that may stop it but
+never reverse it. Why: explicit friction of a thin or slow layer changes
+sign within a step and makes the momentum oscillate about zero. Switch:
+none. Tests: ``tests/verification/test_friction.py`` (the centre of mass
+accelerates as ``g (sin theta - mu cos theta)``; a layer below the friction
+angle stays at rest).
+
+*Regularised earth-pressure switch* (Savage-Hutter's ``strain_rate_scale``,
+a parameter of the closure). ``K`` passes from active to passive through
+``tanh(rate / strain_rate_scale)`` instead of a jump. Why: a jump at zero
+strain rate chatters from step to step. Default 1e-4 1/s, hundreds of
+times below the strain rates of real flows. Tests:
+``tests/verification/test_similarity.py`` (the parabolic cap converges).
+
+*Hydrostatic reconstruction* (off by default). Audusse et al.'s
+reconstruction keeps lakes at rest on gentle beds, but in reference-plane
+mode only: on a steep DEM its first-order bed step clips gravity. Switch:
+``hydrostatic_reconstruction``. Tests:
+``tests/verification/test_invariants.py`` (a lake at rest over bumps
+stays at rest with it, and not without it).
 """
 
 import math
