@@ -71,14 +71,16 @@ Output and restart
 ------------------
 With an output folder, :func:`run` writes the NetCDF file frame by frame
 (a :class:`~landlab_granularflow.io.Recorder` with a ``path``, advanced by
-:func:`~landlab_granularflow.driver.advance` to each output time). Every
-``checkpoint_interval`` seconds of wall time (``[output]``, default 60;
-0: at every frame), and at the end, the file is published with every
-frame so far and a checkpoint of the component
-(:func:`~landlab_granularflow.io.checkpoint.write_checkpoint`) is
-written next to it, ``runout.checkpoint.nc`` for ``runout.nc``: writing
-them at every frame would cost as much as the solver on a real path. A
-run that is killed leaves both; ``run(config, folder, resume=True)`` (on the command
+:func:`~landlab_granularflow.driver.advance` to each output time),
+and publishes it at the start. Every ``checkpoint_interval`` seconds of
+wall time (``[output]``, default 60; 0: at every frame) and at the end it
+publishes the file with every frame so far and writes a checkpoint of the
+component next to it
+(:func:`~landlab_granularflow.io.checkpoint.write_checkpoint`,
+``runout.checkpoint.nc`` for ``runout.nc``): doing both at every frame
+would cost as much as the solver on a real path. A run that is killed
+leaves the file of its last publication, and the checkpoint if one was
+written; ``run(config, folder, resume=True)`` (on the command
 line ``granularflow run CONFIG.toml --resume``) continues it from the
 checkpoint, keeps the frames written up to it and appends the new ones. The
 final file equals that of a run that was never interrupted (every variable
@@ -489,7 +491,10 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         saved[0] = time.perf_counter()
 
     if checkpoint is not None and not resumed:
-        save()  # a run killed before its first checkpoint leaves a file too
+        # A run killed before its first checkpoint leaves a file too. No
+        # checkpoint yet: the film thickness is fixed by the first step, and
+        # a resume from here would be a start again.
+        recorder.publish()
 
     def at_stop():
         # The stops are the output times and the end; the end takes no frame.

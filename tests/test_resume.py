@@ -24,6 +24,7 @@ import landlab_granularflow
 from landlab_granularflow import Recorder
 from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow import cli
+from landlab_granularflow import runner
 from landlab_granularflow.demo import DEMO_CONFIG
 from landlab_granularflow.io.netcdf import read_run
 from landlab_granularflow.io.netcdf import write_run
@@ -175,6 +176,36 @@ def test_resume_gives_the_file_of_an_uninterrupted_run(killed, uninterrupted, co
     assert resumed["time"].values.tolist() == [k * INTERVAL for k in range(N_FRAMES)]
     assert_same_run(resumed, uninterrupted)
     assert sorted(path.name for path in folder.iterdir()) == ["slide.checkpoint.nc", "slide.nc"]
+
+
+def test_with_checkpoints_by_wall_time_a_kill_leaves_the_file_of_the_start(config, tmp_path):
+    # The default: the file at the start, then the file and a checkpoint
+    # every 60 s of wall time; this run takes seconds, so a kill finds the start.
+    by_wall_time = tmp_path / "slide.toml"
+    text = config.read_text().replace("checkpoint_interval = 0.0\n", "")
+    by_wall_time.write_text(text.replace(f"duration = {DURATION}", "duration = 100.0"))
+    assert runner.load_config(by_wall_time).checkpoint_interval == 60.0
+    folder, log = tmp_path / "out", tmp_path / "killed.log"
+    netcdf = folder / "slide.nc"
+    process = start_run(by_wall_time, folder, log)
+    deadline = time.monotonic() + STARTUP_TIMEOUT
+    while not netcdf.is_file():
+        if process.poll() is not None or time.monotonic() > deadline:
+            process.kill()
+            pytest.fail(f"the run ended or stalled before it could be killed: {log.read_text()}")
+        time.sleep(0.02)
+    time.sleep(0.5)  # frames go on into the working copy
+    still_running = process.poll() is None
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert still_running, "the run had finished: make it longer"
+    with xr.open_dataset(netcdf, decode_timedelta=False) as ds:
+        assert ds["time"].values.tolist() == [0.0]  # readable: the frame of the start
+    assert not checkpoint_path(netcdf).is_file()  # so a resume starts again
+    command = ["run", str(by_wall_time), "--quiet", "--output"]
+    assert cli.main([*command, str(folder), "--resume"]) == 0
+    assert cli.main([*command, str(tmp_path / "uninterrupted")]) == 0
+    assert_same_run(read_run(netcdf), read_run(tmp_path / "uninterrupted" / "slide.nc"))
 
 
 def test_resume_without_a_checkpoint_starts_again(config, tmp_path, capsys):
