@@ -32,17 +32,18 @@ BAD_INPUT = runner.BAD_INPUT
 
 _RUN_HELP = """\
 A run ends at its duration or, earlier, once a criterion of [run.stop]
-holds (default: rest, or the kinetic energy below 1 %% of its peak);
+holds (default: rest, or the kinetic energy below 1 percent of its peak);
 --stop momentum=0.01 adds MoT-Voellmy's criterion, --stop
 kinetic_energy=false drops the default one. The NetCDF file in the
-output folder is written frame by frame: every 60 s of wall time
-([output] checkpoint_interval) and at the end, it is published with every
-frame so far, and a checkpoint (NAME.checkpoint.nc for NAME.nc) is written
-next to it. If the run is interrupted (killed, out of time), run the same command with
---resume: the run continues from the checkpoint, keeps the frames already
-written, and the final file equals that of an uninterrupted run. --resume
-with a longer --duration extends a finished run; without a checkpoint the
-run starts from the beginning.
+output folder is written frame by frame and published at the start; every
+60 s of wall time ([output] checkpoint_interval) and at the end it is
+published with every frame so far, and a checkpoint (NAME.checkpoint.nc
+for NAME.nc) is written next to it. If the run is interrupted (killed,
+out of time), run the same command with --resume: the run continues from
+the checkpoint, keeps the frames already written, and the final file
+equals that of an uninterrupted run. --resume with a longer --duration
+extends a finished run; without a checkpoint the run starts from the
+beginning.
 """
 
 
