@@ -71,8 +71,11 @@ Switch: none. Where the bed is smooth it changes the term by about
 ``x^2`` where the term slows the flow and by about ``x`` where it speeds
 it up, so it vanishes as the spacing shrinks (``x`` is proportional to
 it), at first order in the second case; on planes ``x = 0``.
-Tests: ``tests/verification/test_rough_terrain.py`` (no speed above the
-free fall of the relief, no energy made without friction).
+Tests: ``tests/verification/test_metric_fit.py`` (on smooth beds the fit
+vanishes at those orders), ``test_curved_path.py`` (a mass on a curved
+path follows its mass-point equation) and ``test_rough_terrain.py`` (no
+speed above the free fall of the relief, no energy made without
+friction), all in ``tests/verification``.
 
 *Speed slope* (:func:`landlab_granularflow.terrain._speed_slope`). The
 slope that turns a node's horizontal velocity into its 3-D speed (for
