@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pyproj
 import pytest
 import shapefile
 from landlab import NodeStatus
@@ -413,6 +414,28 @@ def test_a_polygon_in_another_crs_is_refused(tmp_path):
     assert release_from_polygon(grid, scars(1.0, crs="EPSG:2056"), 1.0) == 16.0
     assert release_from_polygon(flat_grid(), path, 1.0) == 16.0
     assert release_from_polygon(grid, scars(1.0), 1.0) == 16.0
+
+
+def test_a_shapefile_whose_prj_is_the_esri_wkt_of_the_dems_crs_is_accepted(tmp_path):
+    # AvaFrame's avaAlr: a DEM in EPSG:31287, the release's .prj the ESRI WKT of the
+    # same system, whose datum ESRI names "D_MGI" where EPSG says "MGI".
+    esri = pyproj.CRS.from_epsg(31287).to_wkt("WKT1_ESRI")
+    assert esri.startswith('PROJCS["MGI_Austria_Lambert",GEOGCS["GCS_MGI",DATUM["D_MGI"')
+    assert pyproj.CRS.from_wkt(esri) != pyproj.CRS.from_epsg(31287)  # pyproj's own test
+    path = tmp_path / "rel.shp"
+    with shapefile.Writer(str(path), shapeType=shapefile.POLYGON) as shapes:
+        shapes.field("thickness", "N", decimal=3)
+        shapes.poly([square(0.5, 0.5, 4.0)])
+        shapes.record(1.0)
+    path.with_suffix(".prj").write_text(esri)
+    grid = flat_grid("EPSG:31287")
+    assert release_from_polygon(grid, path, thickness_attribute="thickness") == 16.0
+    # A CRS that moves positions by a centimetre is another CRS.
+    moved = ("+proj=lcc +lat_0=47.5 +lon_0=13.3333333333333 +lat_1=49 +lat_2=46 "
+             "+x_0=400000.01 +y_0=400000 +ellps=bessel +units=m +no_defs +type=crs")  # fmt: skip
+    path.with_suffix(".prj").write_text(pyproj.CRS.from_proj4(moved).to_wkt())
+    with pytest.raises(ValueError, match="reproject the polygon to the DEM's CRS"):
+        release_from_polygon(flat_grid("EPSG:31287"), path, thickness_attribute="thickness")
 
 
 # -- LandslideProbability ------------------------------------------------------

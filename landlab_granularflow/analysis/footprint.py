@@ -20,10 +20,9 @@ import xarray as xr
 from landlab import RasterModelGrid
 
 from ..io.runfile import RUN_MAPS
-from ..io.runfile import check_crs
+from ..io.runfile import check_run_crs
 from ..io.runfile import check_same_grid
 from ..io.runfile import open_run
-from ..io.runfile import run_crs
 from ..io.runfile import run_georeference
 from ..io.vector import VECTOR_SUFFIXES
 from ..io.vector import crs_of
@@ -236,7 +235,7 @@ def _polygon_footprint(polygon, ds, name):
     """Nodes of the run's grid inside the polygon(s); the polygon's CRS must be the run's."""
     if isinstance(polygon, (str, os.PathLike)):
         polygon = read_vector_file(polygon)
-    check_crs(crs_of(polygon), run_crs(ds), (f"polygon {name}", "the run"))
+    check_run_crs(crs_of(polygon), ds, f"polygon {name}")
     reference = run_georeference(ds)
     grid = RasterModelGrid(reference.shape, xy_spacing=reference.xy_spacing,
                            xy_of_lower_left=reference.xy_of_lower_left)  # fmt: skip

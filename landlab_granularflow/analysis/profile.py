@@ -21,9 +21,8 @@ import numpy as np
 import xarray as xr
 
 from ..io.runfile import RUN_MAPS
-from ..io.runfile import check_crs
+from ..io.runfile import check_run_crs
 from ..io.runfile import open_run
-from ..io.runfile import run_crs
 from .geometry import read_path
 
 #: Default runout thresholds, in the units of each map: 1 kPa, 10 cm, 1 m/s.
@@ -359,7 +358,7 @@ def _located(run, path):
     """The run, its path as a Polyline and the path coordinates of its nodes (a Dataset)."""
     ds = open_run(run)
     line = read_path(path)
-    check_crs(line.crs, run_crs(ds), ("the path", "the run"))
+    check_run_crs(line.crs, ds, "the path")
     x, y = ds["x"].values, ds["y"].values
     half = 0.5 * np.array([float(ds.attrs["grid_dx"]), float(ds.attrs["grid_dy"])])
     low = np.array([x[0], y[0]]) - half

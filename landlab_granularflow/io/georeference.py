@@ -21,6 +21,11 @@ import numpy as np
 #: Name of the at-grid field that holds the CRS string.
 CRS_FIELD = "georeference__crs"
 
+#: Least confidence (percent) of pyproj's match of a CRS to an EPSG code for
+#: two CRSs of the same code to count as the same.
+EPSG_CONFIDENCE = 90
+#: Largest move of a position (m) by which two CRSs still count as the same.
+SAME_POSITION = 1e-3
 #: How a WKT string of a geographic (degrees) CRS starts.
 _GEOGRAPHIC_WKT = ("GEOGCS", "GEOGCRS", "GEODCRS", "GEODETICCRS")
 
@@ -91,18 +96,27 @@ def names_geographic_crs(crs):
     return text.startswith(_GEOGRAPHIC_WKT) or text == "EPSG:4326"
 
 
-def same_crs(first, second):
+def same_crs(first, second, *, extent=None):
     """True if two CRS strings describe the same coordinate reference system.
 
-    With ``pyproj`` installed the definitions are compared (so that
-    ``"EPSG:2056"`` equals the WKT of a shapefile's ``.prj`` in LV95);
-    without it, the strings are compared, ignoring case and surrounding
+    As GIS software takes them. With ``pyproj`` installed, two CRSs are the
+    same when pyproj finds the definitions equal (axis order aside), when
+    both resolve to the same EPSG code with a confidence of 90 % or more
+    (the ESRI WKT of a shapefile's ``.prj`` names the datum of EPSG:31287
+    ``D_MGI`` where EPSG's says ``MGI``, and pyproj's comparison fails on
+    that alone), or, given ``extent``, when the transformation from one to
+    the other moves no corner of the extent, nor its centre, by more than
+    :data:`SAME_POSITION` (a millimetre; 1e-8 degrees in a geographic CRS).
+    Without pyproj the strings are compared, ignoring case and surrounding
     blanks.
 
     Parameters
     ----------
     first, second : str
         ``"EPSG:<code>"``, WKT or anything ``pyproj.CRS.from_user_input`` reads.
+    extent : tuple of float, optional
+        ``(x_min, y_min, x_max, y_max)`` in the coordinates of ``first``: the
+        region where positions must agree (a DEM's, say).
 
     Returns
     -------
@@ -116,11 +130,35 @@ def same_crs(first, second):
     try:
         import pyproj
     except ImportError:
-        return first.strip().upper() == second.strip().upper()
+        return _same_text(first, second)
     try:
-        return pyproj.CRS.from_user_input(first) == pyproj.CRS.from_user_input(second)
+        one, other = pyproj.CRS.from_user_input(first), pyproj.CRS.from_user_input(second)
     except pyproj.exceptions.CRSError:
-        return first.strip().upper() == second.strip().upper()
+        return _same_text(first, second)
+    if one.equals(other, ignore_axis_order=True):
+        return True
+    code = one.to_epsg(min_confidence=EPSG_CONFIDENCE)
+    if code is not None and code == other.to_epsg(min_confidence=EPSG_CONFIDENCE):
+        return True
+    return extent is not None and _same_positions(pyproj, one, other, extent)
+
+
+def _same_text(first, second):
+    return first.strip().upper() == second.strip().upper()
+
+
+def _same_positions(pyproj, one, other, extent):
+    """True if ``one`` to ``other`` moves no corner or the centre of ``extent`` measurably."""
+    x_min, y_min, x_max, y_max = extent
+    x = np.array([x_min, x_max, x_min, x_max, 0.5 * (x_min + x_max)])
+    y = np.array([y_min, y_min, y_max, y_max, 0.5 * (y_min + y_max)])
+    try:
+        moved = pyproj.Transformer.from_crs(one, other, always_xy=True).transform(x, y)
+    except pyproj.exceptions.ProjError:
+        return False
+    tolerance = SAME_POSITION if other.is_projected else SAME_POSITION / 1e5
+    move = np.hypot(moved[0] - x, moved[1] - y)
+    return bool(np.all(np.isfinite(move)) and move.max() <= tolerance)
 
 
 def set_crs(grid, crs):

@@ -163,7 +163,24 @@ def check_same_grid(first, second, names=("a", "b")):
     check_crs(run_crs(first), run_crs(second), names)
 
 
-def check_crs(found, expected, names):
+def check_run_crs(found, ds, name):
+    """:func:`check_crs` of ``found`` against the CRS of the run ``ds``, over its extent.
+
+    Parameters
+    ----------
+    found : str or None
+        The CRS of an input (a path, a polygon).
+    ds : xarray.Dataset
+        The run.
+    name : str
+        What has ``found``, for the message.
+    """
+    x, y = ds["x"].values, ds["y"].values
+    extent = (float(x.min()), float(y.min()), float(x.max()), float(y.max()))
+    check_crs(found, run_crs(ds), (name, "the run"), extent=extent)
+
+
+def check_crs(found, expected, names, *, extent=None):
     """Raise a one-line ValueError if two known CRSs differ; None matches anything.
 
     Parameters
@@ -172,6 +189,10 @@ def check_crs(found, expected, names):
         The CRS strings.
     names : tuple of str
         What has each CRS, for the message.
+    extent : tuple of float, optional
+        ``(x_min, y_min, x_max, y_max)`` in ``expected``'s coordinates, where
+        positions must agree (see
+        :func:`~landlab_granularflow.io.georeference.same_crs`).
 
     Examples
     --------
@@ -181,7 +202,7 @@ def check_crs(found, expected, names):
     ...
     ValueError: CRS mismatch: the path is in EPSG:2056, the run in EPSG:21781; reproject one of them
     """
-    if found is None or expected is None or same_crs(found, expected):
+    if found is None or expected is None or same_crs(expected, found, extent=extent):
         return
     raise ValueError(
         f"CRS mismatch: {names[0]} is in {_short(found)}, {names[1]} in {_short(expected)}; "

@@ -163,7 +163,9 @@ def _check_crs(grid, polygon, where):
     """Raise a ValueError if the polygon and the grid name different CRSs."""
     polygon_crs = crs_of(polygon)
     grid_crs = georeference_of(grid).crs
-    if polygon_crs and grid_crs and not same_crs(polygon_crs, grid_crs):
+    extent = (grid.x_of_node.min(), grid.y_of_node.min(), grid.x_of_node.max(),
+              grid.y_of_node.max())  # fmt: skip
+    if polygon_crs and grid_crs and not same_crs(grid_crs, polygon_crs, extent=extent):
         raise ValueError(
             f"{where} is in the CRS {polygon_crs!r}, the DEM in {grid_crs!r}; "
             "reproject the polygon to the DEM's CRS"
