@@ -58,6 +58,8 @@ from .georeference import Georeference
 from .georeference import set_crs
 
 #: Formats read by :func:`read_raster`, by file suffix.
+#: Most header lines an ESRI ASCII grid may have (GDAL's ``dx``, ``dy`` add one).
+_HEADER_LINES = 8
 FORMAT_OF_SUFFIX = {
     ".asc": "esri_ascii",
     ".tif": "geotiff",
@@ -445,16 +447,53 @@ def _without_nodata(values, nodata):
 
 
 def _read_esri_ascii(path):
-    text = path.read_text()
+    text, spacing = _with_cellsize(path.read_text())
     try:
         args, data = esri_ascii.lazy_loads(text, at="node", name="values")
         header = esri_ascii.parse(text)
-    except (esri_ascii.EsriAsciiError, ValueError) as error:
+    except (esri_ascii.EsriAsciiError, ValueError, TypeError) as error:
         raise ValueError(f"{str(path)!r} is not a valid ESRI ASCII grid: {error}") from error
     values = _without_nodata(data.reshape(args.shape), header.get("nodata_value"))
     projection = path.with_suffix(".prj")
     crs = (projection.read_text().strip() or None) if projection.is_file() else None
-    return Raster(values, tuple(args.xy_of_lower_left), tuple(args.xy_spacing), crs)
+    lower_left, xy_spacing = tuple(args.xy_of_lower_left), tuple(args.xy_spacing)
+    if spacing is not None:
+        # Landlab placed the lower-left node half a cellsize (dx) from a corner.
+        shift = 0.5 * (spacing[1] - spacing[0]) if "yllcorner" in header else 0.0
+        lower_left, xy_spacing = (lower_left[0], lower_left[1] + shift), spacing
+    return Raster(values, lower_left, xy_spacing, crs)
+
+
+def _with_cellsize(text):
+    """GDAL's header of cells that are not square (``dx``, ``dy``) as Landlab reads it.
+
+    GDAL writes ``dx`` and ``dy`` instead of ``cellsize`` when the two
+    differ; Landlab's reader knows only ``cellsize``. Returns the text with a
+    ``cellsize`` line of ``dx`` in their place, and ``(dx, dy)``; the text as
+    it is and None for a header with a ``cellsize``.
+
+    Examples
+    --------
+    >>> text, spacing = _with_cellsize("ncols 2\\ndx 2.0\\ndy 3.0\\n1 2\\n")
+    >>> text.splitlines()[:2], spacing
+    (['ncols 2', 'cellsize 2.0'], (2.0, 3.0))
+    """
+    lines = text.splitlines(keepends=True)
+    found = {}
+    for index, line in enumerate(lines[:_HEADER_LINES]):
+        words = line.split()
+        if len(words) == 2 and words[0].lower() in ("dx", "dy"):
+            found[words[0].lower()] = (index, words[1])
+    if set(found) != {"dx", "dy"}:
+        return text, None
+    try:
+        spacing = (float(found["dx"][1]), float(found["dy"][1]))
+    except ValueError:
+        return text, None  # the reader names the bad header
+    (dx_line, dx_text), (dy_line, _) = found["dx"], found["dy"]
+    lines[dx_line] = f"cellsize {dx_text}\n"
+    del lines[dy_line]
+    return "".join(lines), spacing
 
 
 def import_rasterio():

@@ -10,6 +10,7 @@ from landlab import NodeStatus
 from landlab import RasterModelGrid
 from landlab.io import esri_ascii
 
+from landlab_granularflow import ShallowGranularFlow
 from landlab_granularflow.io import CRS_FIELD
 from landlab_granularflow.io import Raster
 from landlab_granularflow.io import georeference_of
@@ -79,13 +80,16 @@ def assert_dem(grid, dx, dy, crs):
     assert georeference_of(grid).crs == crs
 
 
-def write_esri_ascii(path, dx, corner=True, nodata=-9999.0):
-    z = np.where(np.isnan(top_first(dx, dx)), nodata, top_first(dx, dx))
+def write_esri_ascii(path, dx, corner=True, nodata=-9999.0, dy=None):
+    """The asymmetric DEM as ESRI ASCII; with ``dy``, GDAL's ``dx``/``dy`` header."""
+    dy_ = dx if dy is None else dy
+    z = np.where(np.isnan(top_first(dx, dy_)), nodata, top_first(dx, dy_))
     ref = ("XLLCORNER", "YLLCORNER") if corner else ("XLLCENTER", "YLLCENTER")
-    shift = 0.0 if corner else 0.5 * dx
+    shift = (0.0, 0.0) if corner else (0.5 * dx, 0.5 * dy_)
+    cells = f"CELLSIZE {dx!r}\n" if dy is None else f"dx {dx!r}\ndy {dy!r}\n"
     header = (
-        f"NCOLS {N_COLS}\nNROWS {N_ROWS}\n{ref[0]} {WEST + shift!r}\n{ref[1]} {SOUTH + shift!r}\n"
-        f"CELLSIZE {dx!r}\nNODATA_VALUE {nodata!r}\n"
+        f"NCOLS {N_COLS}\nNROWS {N_ROWS}\n{ref[0]} {WEST + shift[0]!r}\n"
+        f"{ref[1]} {SOUTH + shift[1]!r}\n{cells}NODATA_VALUE {nodata!r}\n"
     )
     rows = "\n".join(" ".join(repr(float(v)) for v in row) for row in z)
     path.write_text(header + rows + "\n")
@@ -195,6 +199,24 @@ def test_all_nodata_is_an_error(tmp_path):
     )
     with pytest.raises(ValueError, match="holds no valid cell"):
         read_dem(tmp_path / "empty.asc")
+
+
+@pytest.mark.parametrize("corner", [True, False])
+def test_esri_ascii_of_cells_that_are_not_square(tmp_path, corner):
+    # GDAL writes dx and dy instead of cellsize when they differ.
+    path = write_esri_ascii(tmp_path / "dem.asc", 4.0, corner=corner, dy=2.5)
+    grid = read_dem(path)
+    assert_dem(grid, 4.0, 2.5, None)
+    # The same cells given as dx = dy read as a cellsize does.
+    square = read_dem(write_esri_ascii(tmp_path / "square.asc", 4.0, corner=corner, dy=4.0))
+    assert_dem(square, 4.0, 4.0, None)
+    depth = grid.add_zeros("granular_flow__depth", at="node")
+    depth[grid.core_nodes[:3]] = 1.0
+    flow = ShallowGranularFlow(grid, rheology="hydraulic", basal_friction_angle=20.0)
+    released = flow.total_volume
+    flow.run_one_step(1.0)  # the solver takes dx != dy
+    assert flow.substeps > 0 and released > 3 * 4.0 * 2.5
+    assert flow.total_volume + flow.volume_outflow == pytest.approx(released, rel=1e-12)
 
 
 def test_broken_esri_ascii_names_the_file(tmp_path):
