@@ -399,21 +399,29 @@ def test_thickness_attribute_errors():
         release_from_polygon(grid, square(0.5, 0.5, 4.0), thickness_attribute="thickness")
 
 
-def test_a_polygon_in_another_crs_is_refused(tmp_path):
-    path = tmp_path / "scars.geojson"
-    path.write_text(json.dumps(scars(1.0, crs="urn:ogc:def:crs:EPSG::21781")))
-    grid = flat_grid("EPSG:2056")
-    message = (
-        f"the release polygon '{path}' is in the CRS 'EPSG:21781', the DEM in 'EPSG:2056'; "
-        "reproject the polygon to the DEM's CRS"
-    )
-    with pytest.raises(ValueError) as error:
-        release_from_polygon(grid, path, 1.0)
-    assert str(error.value) == message
-    # The same CRS written differently, or a CRS on one side only, is accepted.
-    assert release_from_polygon(grid, scars(1.0, crs="EPSG:2056"), 1.0) == 16.0
-    assert release_from_polygon(flat_grid(), path, 1.0) == 16.0
-    assert release_from_polygon(grid, scars(1.0), 1.0) == 16.0
+@pytest.mark.parametrize("crs", ["EPSG:21781", "EPSG:4326"])
+def test_a_polygon_in_another_crs_is_reprojected_onto_the_same_nodes(crs):
+    # A 10 m grid in Swiss LV95 and a release polygon given in LV03 and in WGS 84.
+    grid = RasterModelGrid((30, 40), xy_spacing=10.0, xy_of_lower_left=(2.6e6, 1.2e6))
+    grid.add_zeros("topographic__elevation", at="node")
+    set_crs(grid, "EPSG:2056")
+    ring = [(2600052.0, 1200048.0), (2600247.0, 1200061.0), (2600231.0, 1200233.0),
+            (2600066.0, 1200219.0), (2600052.0, 1200048.0)]  # fmt: skip
+    polygon = {"type": "Polygon", "coordinates": [ring]}
+    expected = nodes_in_polygon(grid, polygon)
+    to_other = pyproj.Transformer.from_crs("EPSG:2056", crs, always_xy=True).transform
+    other = {"type": "Polygon", "coordinates": [[list(to_other(x, y)) for x, y in ring]],
+             "crs": {"type": "name", "properties": {"name": crs}}}  # fmt: skip
+    with pytest.warns(UserWarning, match=f"is in the CRS {crs}, the DEM in EPSG:2056: "
+                                         "reprojected to the DEM's CRS"):  # fmt: skip
+        volume = release_from_polygon(grid, other, 1.0)
+    inside = grid.at_node["granular_flow__depth"] > 0.0
+    assert volume == pytest.approx(100.0 * np.count_nonzero(inside), rel=1e-12)
+    # The vertices come back within a centimetre: the same nodes.
+    assert np.array_equal(inside, expected) and np.count_nonzero(inside) > 300
+    # A CRS on one side only is taken to be the other's.
+    assert release_from_polygon(flat_grid(), scars(1.0, crs="EPSG:2056"), 1.0) == 16.0
+    assert release_from_polygon(flat_grid("EPSG:2056"), scars(1.0), 1.0) == 16.0
 
 
 def test_a_shapefile_whose_prj_is_the_esri_wkt_of_the_dems_crs_is_accepted(tmp_path):
@@ -430,12 +438,13 @@ def test_a_shapefile_whose_prj_is_the_esri_wkt_of_the_dems_crs_is_accepted(tmp_p
     path.with_suffix(".prj").write_text(esri)
     grid = flat_grid("EPSG:31287")
     assert release_from_polygon(grid, path, thickness_attribute="thickness") == 16.0
-    # A CRS that moves positions by a centimetre is another CRS.
+    # A CRS that moves positions by a centimetre is another CRS: reprojected.
     moved = ("+proj=lcc +lat_0=47.5 +lon_0=13.3333333333333 +lat_1=49 +lat_2=46 "
              "+x_0=400000.01 +y_0=400000 +ellps=bessel +units=m +no_defs +type=crs")  # fmt: skip
     path.with_suffix(".prj").write_text(pyproj.CRS.from_proj4(moved).to_wkt())
-    with pytest.raises(ValueError, match="reproject the polygon to the DEM's CRS"):
-        release_from_polygon(flat_grid("EPSG:31287"), path, thickness_attribute="thickness")
+    with pytest.warns(UserWarning, match="reprojected to the DEM's CRS"):
+        volume = release_from_polygon(grid, path, thickness_attribute="thickness", add=False)
+    assert volume == 16.0
 
 
 # -- LandslideProbability ------------------------------------------------------

@@ -161,6 +161,24 @@ def _same_positions(pyproj, one, other, extent):
     return bool(np.all(np.isfinite(move)) and move.max() <= tolerance)
 
 
+def short_crs(crs):
+    """A CRS for a one-line message: its name (from the WKT) or the string itself.
+
+    Examples
+    --------
+    >>> import pyproj
+    >>> short_crs("EPSG:2056"), short_crs(pyproj.CRS.from_epsg(2056).to_wkt())
+    ('EPSG:2056', "'CH1903+ / LV95'")
+    """
+    text = " ".join(crs.split())
+    if text.startswith("EPSG:") or len(text) <= 60:
+        return text
+    # A WKT starts with KEYWORD["name", ...: its name is enough to tell it.
+    start = text.find('"')
+    end = text.find('"', start + 1)
+    return f"{text[start + 1 : end]!r}" if 0 <= start < end else text[:60] + "..."
+
+
 def set_crs(grid, crs):
     """Store (or, with None, remove) the coordinate reference system of a grid.
 

@@ -17,6 +17,7 @@ import xarray as xr
 from .files import read_run
 from .georeference import Georeference
 from .georeference import same_crs
+from .georeference import short_crs
 from .schema import HAZARD_VARIABLES
 
 #: The maps of a run (y, x) that post-processing reads: the hazard maps and the deposit.
@@ -205,17 +206,6 @@ def check_crs(found, expected, names, *, extent=None):
     if found is None or expected is None or same_crs(expected, found, extent=extent):
         return
     raise ValueError(
-        f"CRS mismatch: {names[0]} is in {_short(found)}, {names[1]} in {_short(expected)}; "
+        f"CRS mismatch: {names[0]} is in {short_crs(found)}, {names[1]} in {short_crs(expected)}; "
         "reproject one of them"
     )
-
-
-def _short(crs):
-    """A CRS for a one-line message: its name (from the WKT) or the string itself."""
-    text = " ".join(crs.split())
-    if text.startswith("EPSG:") or len(text) <= 60:
-        return text
-    # A WKT starts with KEYWORD["name", ...: its name is enough to tell it.
-    start = text.find('"')
-    end = text.find('"', start + 1)
-    return f"{text[start + 1 : end]!r}" if 0 <= start < end else text[:60] + "..."

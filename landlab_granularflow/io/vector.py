@@ -167,3 +167,60 @@ def crs_of(geojson):
         # "urn:ogc:def:crs:EPSG::2056" or "urn:ogc:def:crs:EPSG:9.9:2056": the code comes last.
         return f"EPSG:{name.rsplit(':', 1)[-1]}"
     return name or None
+
+
+def reprojected(geojson, source, target):
+    """``geojson`` with every coordinate moved from the CRS ``source`` to ``target``.
+
+    Vertices are transformed one by one with ``pyproj`` (``always_xy``:
+    x or longitude first, as GeoJSON has them); edges between them stay
+    straight, which is exact for a transformation between two projected
+    CRSs only to the extent that it is affine over one edge (to well within a
+    cell for the polygons of a DEM). Properties are kept; the ``"crs"``
+    member names ``target``.
+
+    Parameters
+    ----------
+    geojson : mapping
+        A GeoJSON geometry, feature or feature collection.
+    source, target : str
+        CRS strings that ``pyproj.CRS.from_user_input`` reads.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> point = {"type": "Point", "coordinates": [2600000.0, 1200000.0]}  # Bern, LV95
+    >>> moved = reprojected(point, "EPSG:2056", "EPSG:4326")
+    >>> [round(value, 3) for value in moved["coordinates"]], crs_of(moved)
+    ([7.439, 46.951], 'EPSG:4326')
+    >>> back = reprojected(moved, "EPSG:4326", "EPSG:2056")["coordinates"]
+    >>> bool(abs(back[0] - 2600000.0) < 0.01 and abs(back[1] - 1200000.0) < 0.01)  # m
+    True
+    """
+    import pyproj
+
+    transform = pyproj.Transformer.from_crs(source, target, always_xy=True).transform
+
+    def moved(coordinates):
+        if coordinates and isinstance(coordinates[0], int | float):
+            return list(transform(*coordinates[:2])) + list(coordinates[2:])
+        return [moved(part) for part in coordinates]
+
+    def copy(item):
+        if not isinstance(item, Mapping):
+            return item
+        out = {key: copy(value) for key, value in item.items() if key not in ("crs", "coordinates")}
+        if "coordinates" in item:
+            out["coordinates"] = moved(item["coordinates"])
+        if "features" in item:
+            out["features"] = [copy(feature) for feature in item["features"]]
+        if "geometries" in item:
+            out["geometries"] = [copy(geometry) for geometry in item["geometries"]]
+        return out
+
+    result = copy(geojson)
+    result["crs"] = {"type": "name", "properties": {"name": target}}
+    return result

@@ -1,6 +1,7 @@
 """Releases inside polygons: vertex lists, GeoJSON and shapefiles, with their CRS."""
 
 import os
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -9,10 +10,12 @@ from matplotlib.path import Path as _MplPath
 
 from ..io.georeference import georeference_of
 from ..io.georeference import same_crs
+from ..io.georeference import short_crs
 from ..io.vector import crs_of
 from ..io.vector import features_of
 from ..io.vector import geometries_of
 from ..io.vector import read_vector_file
+from ..io.vector import reprojected
 from .placement import release_where
 
 
@@ -83,7 +86,11 @@ def release_from_polygon(
     polygon, holes
         The area, as for :func:`nodes_in_polygon`, in the grid's coordinates.
         Where both the polygon (a file's ``.prj``, a GeoJSON ``"crs"``
-        member) and the grid name a CRS, they must be the same.
+        member) and the grid name a CRS and they differ (see
+        :func:`~landlab_granularflow.io.georeference.same_crs`), the
+        polygon's vertices are reprojected to the grid's CRS, with a
+        warning that names both; a polygon without a CRS is taken to be
+        in the grid's.
     thickness : float, str or array_like of float, optional
         Thickness, m, as for :func:`release_from_mask`.
     thickness_attribute : str, optional
@@ -103,7 +110,7 @@ def release_from_polygon(
     ------
     ValueError
         If the polygon contains no core node (often a polygon in another
-        CRS), the polygon's and the grid's CRS differ, not exactly one of
+        CRS that neither file names), not exactly one of
         ``thickness`` and ``thickness_attribute`` is given, or a polygon's
         attribute is missing or not a thickness.
 
@@ -127,7 +134,7 @@ def release_from_polygon(
     16.0
     """
     where, source = _polygon_source(polygon)
-    _check_crs(grid, source, where)
+    source = _in_grid_crs(grid, source, where)
     if (thickness is None) == (thickness_attribute is None):
         raise ValueError(
             "release_from_polygon needs either a thickness or a thickness_attribute "
@@ -159,17 +166,20 @@ def _polygon_source(polygon):
     return "the release polygon", getattr(polygon, "__geo_interface__", polygon)
 
 
-def _check_crs(grid, polygon, where):
-    """Raise a ValueError if the polygon and the grid name different CRSs."""
+def _in_grid_crs(grid, polygon, where):
+    """The polygon in the grid's CRS: reprojected, with a warning, where it names another."""
     polygon_crs = crs_of(polygon)
     grid_crs = georeference_of(grid).crs
     extent = (grid.x_of_node.min(), grid.y_of_node.min(), grid.x_of_node.max(),
               grid.y_of_node.max())  # fmt: skip
-    if polygon_crs and grid_crs and not same_crs(grid_crs, polygon_crs, extent=extent):
-        raise ValueError(
-            f"{where} is in the CRS {polygon_crs!r}, the DEM in {grid_crs!r}; "
-            "reproject the polygon to the DEM's CRS"
-        )
+    if not polygon_crs or not grid_crs or same_crs(grid_crs, polygon_crs, extent=extent):
+        return polygon
+    warnings.warn(
+        f"{where} is in the CRS {short_crs(polygon_crs)}, the DEM in {short_crs(grid_crs)}: "
+        "reprojected to the DEM's CRS",
+        stacklevel=3,
+    )
+    return reprojected(polygon, polygon_crs, grid_crs)
 
 
 def _thickness_of_features(grid, polygon, attribute, where):
