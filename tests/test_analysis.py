@@ -223,13 +223,23 @@ def test_path_files_and_their_crs(run, tmp_path):
     assert runout(run, shp) == expected
     multi = {"type": "MultiLineString", "coordinates": [fall_line()]}  # as QGIS exports lines
     assert runout(run, multi) == expected
+    # The same line in LV03 is reprojected onto the run's LV95, with a warning.
+    to_lv03 = pyproj.Transformer.from_crs("EPSG:2056", "EPSG:21781", always_xy=True).transform
+    lv03_line = [to_lv03(x, y) for x, y in fall_line()]
     other = tmp_path / "other.geojson"
-    other.write_text(json.dumps(geojson_line(fall_line(), "urn:ogc:def:crs:EPSG::21781")))
-    with pytest.raises(ValueError, match="CRS mismatch: the path is in EPSG:21781, the run in EP"):
-        path_profile(run, other)
-    (tmp_path / "mismatch").mkdir()
-    wrong = write_line_shapefile(tmp_path / "mismatch", fall_line(), "EPSG:21781")
-    with pytest.raises(ValueError, match="CRS mismatch: the path is in 'CH1903_LV03'"):
+    other.write_text(json.dumps(geojson_line(lv03_line, "urn:ogc:def:crs:EPSG::21781")))
+    with pytest.warns(UserWarning, match="the path is in the CRS EPSG:21781, the run in "
+                                         "EPSG:2056: reprojected to the run's CRS"):  # fmt: skip
+        profile = path_profile(run, other)
+    assert profile.sizes == path_profile(run, fall_line()).sizes
+    (tmp_path / "lv03").mkdir()
+    shp_lv03 = write_line_shapefile(tmp_path / "lv03", lv03_line, "EPSG:21781")
+    with pytest.warns(UserWarning, match="the path is in the CRS 'CH1903_LV03'"):
+        assert runout(run, shp_lv03) == expected
+    # Given in LV03 coordinates but labelled LV95, it lies off the run.
+    (tmp_path / "mislabelled").mkdir()
+    wrong = write_line_shapefile(tmp_path / "mislabelled", lv03_line, "EPSG:2056")
+    with pytest.raises(ValueError, match="the path leaves the grid"):
         runout(run, wrong)
 
 
@@ -312,9 +322,14 @@ def test_compare_a_run_with_an_observed_polygon(two_runs, tmp_path):
         result = compare_footprints(polygon, b, path=fall_line())
         # Overlap: rows 7..9 x columns 8..15 = 24 nodes.
         assert_counts(result, 24, 60, 55, (30.0, 38.0, 8.0))
+    # The same polygon in LV03 is reprojected onto the run's LV95.
+    to_lv03 = pyproj.Transformer.from_crs("EPSG:2056", "EPSG:21781", always_xy=True).transform
     observed["crs"]["properties"]["name"] = "EPSG:21781"
-    with pytest.raises(ValueError, match="CRS mismatch: polygon a is in EPSG:21781"):
-        compare_footprints(observed, b)
+    geometry = observed["features"][0]["geometry"]
+    geometry["coordinates"] = [[list(to_lv03(x, y)) for x, y in ring]]
+    with pytest.warns(UserWarning, match="polygon a is in the CRS EPSG:21781, the run in"):
+        assert_counts(compare_footprints(observed, b, path=fall_line()), 24, 60, 55,
+                      (30.0, 38.0, 8.0))  # fmt: skip
     with pytest.raises(ValueError, match="polygon b contains no node of the grid"):
         compare_footprints(b, [(0.0, 0.0), (5.0, 0.0), (5.0, 5.0)])
     with pytest.raises(ValueError, match="at least one run"):

@@ -72,7 +72,7 @@ def test_report_with_a_path(run_file, tmp_path, capsys):
         (["export", "{folder}/notes.nc"], "notes.nc' is not the NetCDF file of a run"),
         (["report", "{folder}/missing.nc"], "run file not found"),
         (["report", "{run}", "--path", "{folder}/far.geojson"], "the path leaves the grid"),
-        (["report", "{run}", "--path", "{folder}/lv03.geojson"], "CRS mismatch: the path is in"),
+        (["report", "{run}", "--path", "{folder}/lv03.geojson"], "the path leaves the grid"),
         (["report", "{run}", "--output", "{folder}/slide.svg"], "must be a .png or .pdf"),
         (["report", "{run}", "--path", "{folder}/path.geojson", "--variable", "depth"],
          "variable must be one of"),

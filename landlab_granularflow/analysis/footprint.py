@@ -20,12 +20,13 @@ import xarray as xr
 from landlab import RasterModelGrid
 
 from ..io.runfile import RUN_MAPS
-from ..io.runfile import check_run_crs
 from ..io.runfile import check_same_grid
 from ..io.runfile import open_run
+from ..io.runfile import run_crs
+from ..io.runfile import run_extent
 from ..io.runfile import run_georeference
 from ..io.vector import VECTOR_SUFFIXES
-from ..io.vector import crs_of
+from ..io.vector import in_crs
 from ..io.vector import read_vector_file
 from ..release import nodes_in_polygon
 from .profile import farthest_node
@@ -232,10 +233,11 @@ def _run_footprint(ds, variable, threshold):
 
 
 def _polygon_footprint(polygon, ds, name):
-    """Nodes of the run's grid inside the polygon(s); the polygon's CRS must be the run's."""
+    """Nodes of the run's grid inside the polygon(s), reprojected to the run's CRS if need be."""
     if isinstance(polygon, (str, os.PathLike)):
         polygon = read_vector_file(polygon)
-    check_run_crs(crs_of(polygon), ds, f"polygon {name}")
+    polygon = in_crs(polygon, run_crs(ds), extent=run_extent(ds), where=f"polygon {name}",
+                     of="the run")  # fmt: skip
     reference = run_georeference(ds)
     grid = RasterModelGrid(reference.shape, xy_spacing=reference.xy_spacing,
                            xy_of_lower_left=reference.xy_of_lower_left)  # fmt: skip

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..io.vector import crs_of
 from ..io.vector import geometries_of
+from ..io.vector import in_crs
 from ..io.vector import read_vector_file
 
 
@@ -71,6 +72,15 @@ class Polyline:
         lengths = np.hypot(*np.diff(vertices, axis=0).T)
         object.__setattr__(self, "vertices", vertices)
         object.__setattr__(self, "vertex_s", np.concatenate(([0.0], np.cumsum(lengths))))
+
+    def in_crs(self, target, *, extent=None, of="the run"):
+        """The path in the CRS ``target``, reprojected where it is in another
+        (see :func:`~landlab_granularflow.io.vector.in_crs`, which warns)."""
+        line = {"type": "LineString", "coordinates": self.vertices.tolist()}
+        if self.crs is not None:
+            line["crs"] = {"type": "name", "properties": {"name": self.crs}}
+        moved = in_crs(line, target, extent=extent, where="the path", of=of)
+        return self if moved is line else Polyline(moved["coordinates"], crs=target)
 
     @property
     def length(self):

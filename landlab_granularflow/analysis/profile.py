@@ -21,8 +21,9 @@ import numpy as np
 import xarray as xr
 
 from ..io.runfile import RUN_MAPS
-from ..io.runfile import check_run_crs
 from ..io.runfile import open_run
+from ..io.runfile import run_crs
+from ..io.runfile import run_extent
 from .geometry import read_path
 
 #: Default runout thresholds, in the units of each map: 1 kPa, 10 cm, 1 m/s.
@@ -89,7 +90,8 @@ def path_coordinates(run, path):
     path : Polyline, sequence of (x, y), mapping, str or os.PathLike
         The path, from its start; anything :func:`~.geometry.read_path` reads.
         It must lie on the grid (its vertices within the cells of the
-        nodes) and be in the run's CRS.
+        nodes); a path whose file names another CRS than the run's is
+        reprojected to the run's, with a warning.
 
     Returns
     -------
@@ -358,7 +360,7 @@ def _located(run, path):
     """The run, its path as a Polyline and the path coordinates of its nodes (a Dataset)."""
     ds = open_run(run)
     line = read_path(path)
-    check_run_crs(line.crs, ds, "the path")
+    line = line.in_crs(run_crs(ds), extent=run_extent(ds), of="the run")
     x, y = ds["x"].values, ds["y"].values
     half = 0.5 * np.array([float(ds.attrs["grid_dx"]), float(ds.attrs["grid_dy"])])
     low = np.array([x[0], y[0]]) - half

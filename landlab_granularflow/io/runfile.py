@@ -164,21 +164,16 @@ def check_same_grid(first, second, names=("a", "b")):
     check_crs(run_crs(first), run_crs(second), names)
 
 
-def check_run_crs(found, ds, name):
-    """:func:`check_crs` of ``found`` against the CRS of the run ``ds``, over its extent.
+def run_extent(ds):
+    """``(x_min, y_min, x_max, y_max)`` of a run's nodes, m.
 
-    Parameters
-    ----------
-    found : str or None
-        The CRS of an input (a path, a polygon).
-    ds : xarray.Dataset
-        The run.
-    name : str
-        What has ``found``, for the message.
+    Examples
+    --------
+    >>> run_extent(xr.Dataset(coords={"x": [0.0, 2.0, 4.0], "y": [1.0, 3.0]}))
+    (0.0, 1.0, 4.0, 3.0)
     """
     x, y = ds["x"].values, ds["y"].values
-    extent = (float(x.min()), float(y.min()), float(x.max()), float(y.max()))
-    check_crs(found, run_crs(ds), (name, "the run"), extent=extent)
+    return (float(x.min()), float(y.min()), float(x.max()), float(y.max()))
 
 
 def check_crs(found, expected, names, *, extent=None):

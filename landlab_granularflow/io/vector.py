@@ -11,8 +11,12 @@ the callers that check it.
 """
 
 import json
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
+
+from .georeference import same_crs
+from .georeference import short_crs
 
 #: File suffixes :func:`read_vector_file` reads.
 VECTOR_SUFFIXES = (".geojson", ".json", ".shp")
@@ -167,6 +171,38 @@ def crs_of(geojson):
         # "urn:ogc:def:crs:EPSG::2056" or "urn:ogc:def:crs:EPSG:9.9:2056": the code comes last.
         return f"EPSG:{name.rsplit(':', 1)[-1]}"
     return name or None
+
+
+def in_crs(geojson, target, *, extent=None, where="the polygon", of="the DEM"):
+    """``geojson`` in the CRS ``target``: reprojected, with a warning, where it names another.
+
+    Returned as it is where it names no CRS (it is taken to be in
+    ``target``), where ``target`` is None, or where the two are the same
+    (:func:`~landlab_granularflow.io.georeference.same_crs` over
+    ``extent``); otherwise :func:`reprojected`, with a warning that names
+    both CRSs.
+
+    Parameters
+    ----------
+    geojson : mapping
+        A GeoJSON object, its CRS in a ``"crs"`` member (see :func:`crs_of`).
+    target : str or None
+        The CRS it must be in.
+    extent : tuple of float, optional
+        ``(x_min, y_min, x_max, y_max)`` in ``target``'s coordinates: where
+        positions must agree for the CRSs to be the same.
+    where, of : str
+        What the object and ``target`` belong to, for the warning.
+    """
+    source = crs_of(geojson)
+    if not source or not target or same_crs(target, source, extent=extent):
+        return geojson
+    warnings.warn(
+        f"{where} is in the CRS {short_crs(source)}, {of} in {short_crs(target)}: "
+        f"reprojected to {of}'s CRS",
+        stacklevel=3,
+    )
+    return reprojected(geojson, source, target)
 
 
 def reprojected(geojson, source, target):

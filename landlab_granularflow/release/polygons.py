@@ -1,7 +1,6 @@
 """Releases inside polygons: vertex lists, GeoJSON and shapefiles, with their CRS."""
 
 import os
-import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -9,13 +8,10 @@ from landlab import NodeStatus
 from matplotlib.path import Path as _MplPath
 
 from ..io.georeference import georeference_of
-from ..io.georeference import same_crs
-from ..io.georeference import short_crs
-from ..io.vector import crs_of
 from ..io.vector import features_of
 from ..io.vector import geometries_of
+from ..io.vector import in_crs
 from ..io.vector import read_vector_file
-from ..io.vector import reprojected
 from .placement import release_where
 
 
@@ -167,19 +163,10 @@ def _polygon_source(polygon):
 
 
 def _in_grid_crs(grid, polygon, where):
-    """The polygon in the grid's CRS: reprojected, with a warning, where it names another."""
-    polygon_crs = crs_of(polygon)
-    grid_crs = georeference_of(grid).crs
+    """The polygon in the grid's CRS (see :func:`~landlab_granularflow.io.vector.in_crs`)."""
     extent = (grid.x_of_node.min(), grid.y_of_node.min(), grid.x_of_node.max(),
               grid.y_of_node.max())  # fmt: skip
-    if not polygon_crs or not grid_crs or same_crs(grid_crs, polygon_crs, extent=extent):
-        return polygon
-    warnings.warn(
-        f"{where} is in the CRS {short_crs(polygon_crs)}, the DEM in {short_crs(grid_crs)}: "
-        "reprojected to the DEM's CRS",
-        stacklevel=3,
-    )
-    return reprojected(polygon, polygon_crs, grid_crs)
+    return in_crs(polygon, georeference_of(grid).crs, extent=extent, where=where, of="the DEM")
 
 
 def _thickness_of_features(grid, polygon, attribute, where):

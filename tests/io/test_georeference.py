@@ -2,10 +2,10 @@
 
 import pyproj
 import pytest
-import xarray as xr
 
 from landlab_granularflow.io.georeference import same_crs
-from landlab_granularflow.io.runfile import check_run_crs
+from landlab_granularflow.io.vector import crs_of
+from landlab_granularflow.io.vector import in_crs
 
 #: EPSG:2056 (Swiss LV95) as a PROJ string: no EPSG code, and no datum shift.
 LV95_PROJ = ("+proj=somerc +lat_0=46.9524055555556 +lon_0=7.43958333333333 +k_0=1 "
@@ -33,9 +33,14 @@ def test_other_crss_stay_other():
     assert not same_crs("EPSG:4326", "EPSG:2056", extent=(7.0, 46.0, 8.0, 47.0))
 
 
-def test_an_input_in_the_esri_wkt_of_the_runs_crs_passes_the_run_check():
-    run = xr.Dataset({"crs": ((), 0, {"landlab_crs": "EPSG:31287"})},
-                     coords={"x": [4.0e5, 4.1e5], "y": [4.0e5, 4.1e5]})  # fmt: skip
-    check_run_crs(pyproj.CRS.from_epsg(31287).to_wkt("WKT1_ESRI"), run, "the path")
-    with pytest.raises(ValueError, match="CRS mismatch: the path is in EPSG:4326, the run in "):
-        check_run_crs("EPSG:4326", run, "the path")
+def test_a_polygon_in_the_esri_wkt_of_the_target_crs_is_left_as_it_is():
+    esri = pyproj.CRS.from_epsg(31287).to_wkt("WKT1_ESRI")
+    square = [[4.0e5, 4.0e5], [4.1e5, 4.0e5], [4.1e5, 4.1e5], [4.0e5, 4.0e5]]
+    polygon = {"type": "Polygon", "coordinates": [square],
+               "crs": {"type": "name", "properties": {"name": esri}}}  # fmt: skip
+    assert in_crs(polygon, "EPSG:31287") is polygon
+    with pytest.warns(UserWarning, match="the polygon is in the CRS 'MGI_Austria_Lambert', "
+                                         "the DEM in EPSG:4326: reprojected"):  # fmt: skip
+        degrees = in_crs(polygon, "EPSG:4326")
+    assert crs_of(degrees) == "EPSG:4326"
+    assert 13.0 < degrees["coordinates"][0][0][0] < 14.0  # longitude near 13.33 E
