@@ -92,6 +92,7 @@ the run starts from the beginning.
 import math
 import time
 import tomllib
+import warnings
 from dataclasses import dataclass
 from dataclasses import field
 from pathlib import Path
@@ -110,6 +111,7 @@ from .io.dem import NODATA_MODES
 from .io.dem import read_dem
 from .io.dem import read_raster
 from .io.recorder import Recorder
+from .io.vector import ReprojectedWarning
 from .model_table import ConfigError
 from .model_table import build_component_keywords
 from .model_table import is_number
@@ -422,6 +424,24 @@ def checkpoint_path(netcdf):
     return netcdf.with_name(netcdf.stem + CHECKPOINT_SUFFIX)
 
 
+def _built_with_reprojections(config):
+    """:func:`build_run`, and the messages of the inputs it reprojected (for the summary).
+
+    Other warnings go on as they came.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ReprojectedWarning)
+        built = build_run(config)
+    notes = []
+    for warning in caught:
+        if issubclass(warning.category, ReprojectedWarning):
+            notes.append(str(warning.message))
+        else:
+            warnings.warn_explicit(warning.message, warning.category, warning.filename,
+                                   warning.lineno)  # fmt: skip
+    return (*built, notes)
+
+
 def run(config, output_dir=None, *, progress=None, resume=False):
     """Run a configuration, write its outputs and return the summary.
 
@@ -457,7 +477,8 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         :meth:`~landlab_granularflow.stopping.StopCriteria.reason`, or
         ``"duration"``), ``stop_criteria`` (in words), ``moving_volume``
         and ``moving_max_speed`` (m^3 and m/s of the material still moving
-        at the end), ``steps``, ``resumed_from`` (the
+        at the end), ``reprojected`` (a line for each input reprojected to
+        the DEM's CRS, naming both CRSs), ``steps``, ``resumed_from`` (the
         time of the checkpoint the run continued from, s, or None),
         ``wall_time`` (s, of this call's simulation) and the ``files``
         written.
@@ -474,7 +495,7 @@ def run(config, output_dir=None, *, progress=None, resume=False):
         config = load_config(config)
     if resume and output_dir is None:
         raise ValueError("resume needs the output_dir of the interrupted run")
-    grid, flow, released = build_run(config)
+    grid, flow, released, reprojected = _built_with_reprojections(config)
     checkpoint = resumed_from = None
     if output_dir is None:
         recorder = Recorder(flow, interval=config.output_interval)
@@ -519,7 +540,7 @@ def run(config, output_dir=None, *, progress=None, resume=False):
     summary = summarize(grid, flow, released, outflow_at_node=tracker.at_node)
     moving_volume, moving_speed = flow.moving_material()
     summary.update(wall_time=wall, at_rest=flow.at_rest, came_to_rest=flow.came_to_rest,
-                   end_reason=reason, stop_criteria=config.stop.describe(),
+                   end_reason=reason, stop_criteria=config.stop.describe(), reprojected=reprojected,
                    moving_volume=moving_volume, moving_max_speed=moving_speed,
                    resumed_from=resumed_from, files=[])  # fmt: skip
     if output_dir is not None:
@@ -641,6 +662,7 @@ def format_summary(summary):
         f"{summary['wall_time']:.1f} s wall time",
         _end_line(summary),
     ]
+    lines += summary.get("reprojected", [])
     if summary["resumed_from"] is not None:
         lines.append(f"resumed from the checkpoint at t = {summary['resumed_from']:g} s")
     if summary["outflow"] > 0.0 and "outflow_by_edge" in summary:

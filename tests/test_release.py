@@ -12,9 +12,11 @@ from landlab.components import LandslideProbability
 from landlab.io import esri_ascii
 
 from landlab_granularflow import ShallowGranularFlow
+from landlab_granularflow import runner
 from landlab_granularflow.io import Raster
 from landlab_granularflow.io import read_dem
 from landlab_granularflow.io import set_crs
+from landlab_granularflow.io.vector import ReprojectedWarning
 from landlab_granularflow.release import nodes_in_polygon
 from landlab_granularflow.release import place_release
 from landlab_granularflow.release import release_from_landslide_probability
@@ -502,3 +504,28 @@ def test_landslide_probability_errors_and_empty_release():
         release_from_landslide_probability(grid, threshold=0.0)
     assert release_from_landslide_probability(grid, threshold=0.1) == 0.0
     assert np.all(grid.at_node["granular_flow__depth"] == 0.0)
+
+
+def test_the_run_summary_says_which_input_was_reprojected(tmp_path, recwarn):
+    grid = RasterModelGrid((20, 30), xy_spacing=10.0, xy_of_lower_left=(2.6e6, 1.2e6))
+    grid.add_field("topographic__elevation", -0.5 * (grid.x_of_node - 2.6e6), at="node")
+    (tmp_path / "dem.asc").write_text(esri_ascii.dump(grid, name="topographic__elevation"))
+    (tmp_path / "dem.prj").write_text("EPSG:2056")
+    to_lv03 = pyproj.Transformer.from_crs("EPSG:2056", "EPSG:21781", always_xy=True).transform
+    ring = [to_lv03(x, y) for x, y in square(2600045.0, 1200045.0, 60.0)]  # edges between nodes
+    (tmp_path / "release.geojson").write_text(json.dumps({
+        "type": "Polygon", "coordinates": [ring],
+        "crs": {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::21781"}}}))
+    (tmp_path / "run.toml").write_text(
+        '[dem]\npath = "dem.asc"\n[release]\npolygon = "release.geojson"\nthickness = 1.0\n'
+        '[model]\nbasal_friction_angle = 30.0\n[run]\nduration = 0.5\n'
+    )
+    summary = runner.run(tmp_path / "run.toml")
+    assert summary["released"] == pytest.approx(6 * 6 * 100.0 / np.cos(np.arctan(0.5)), rel=1e-12)
+    assert summary["reprojected"] == [
+        "the release polygon "
+        f"'{tmp_path / 'release.geojson'}' is in the CRS EPSG:21781, the DEM in EPSG:2056: "
+        "reprojected to the DEM's CRS"
+    ]
+    assert summary["reprojected"][0] in runner.format_summary(summary)
+    assert not [w for w in recwarn if issubclass(w.category, ReprojectedWarning)]

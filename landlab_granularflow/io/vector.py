@@ -173,6 +173,10 @@ def crs_of(geojson):
     return name or None
 
 
+class ReprojectedWarning(UserWarning):
+    """An input was reprojected to the CRS of the data it is used with (see :func:`in_crs`)."""
+
+
 def in_crs(geojson, target, *, extent=None, where="the polygon", of="the DEM"):
     """``geojson`` in the CRS ``target``: reprojected, with a warning, where it names another.
 
@@ -200,6 +204,7 @@ def in_crs(geojson, target, *, extent=None, where="the polygon", of="the DEM"):
     warnings.warn(
         f"{where} is in the CRS {short_crs(source)}, {of} in {short_crs(target)}: "
         f"reprojected to {of}'s CRS",
+        ReprojectedWarning,
         stacklevel=3,
     )
     return reprojected(geojson, source, target)
