@@ -87,7 +87,6 @@ from .rheology.entrainment import build_entrainment
 from .rheology.entrainment import parameter_names as entrainment_parameters
 from .rheology.parameters import law_entries
 from .solver import HazardPeaks
-from .solver.peaks import moving_material
 from .solver_link import SolverLink
 from .validate import angle_in_degrees
 from .validate import positive
@@ -358,9 +357,7 @@ class ShallowGranularFlow(MaterialBudget, Component):
         rest exactly. ``(0.0, 0.0)`` before the first step and at rest.
         """
         solver = self._link.solver
-        if solver is None:
-            return 0.0, 0.0
-        return moving_material(solver, self._grid.dx * self._grid.dy)
+        return (0.0, 0.0) if solver is None else self._peaks.moving_material(solver)
 
     @property
     def earth_pressure_coefficients(self):

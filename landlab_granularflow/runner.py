@@ -132,6 +132,8 @@ DEPOSIT_DEPTH = 0.05
 CHECKPOINT_SUFFIX = ".checkpoint.nc"
 #: Exits listed by :func:`format_summary`, the largest first.
 LISTED_EXITS = 3
+#: What the summary takes of the end that :meth:`~.io.Recorder.mark_end` records.
+END_SUMMARY = ("end_reason", "stop_criteria", "moving_volume", "moving_max_speed")
 #: Wall time between checkpoints by default, s.
 CHECKPOINT_INTERVAL = 60.0
 
@@ -530,19 +532,16 @@ def run(config, output_dir=None, *, progress=None, resume=False):
     with recorder:
         stops = recorder.stops(config.duration)
         advance(flow, stops, callback=at_stop, stop=config.stop)
-        reason = config.stop.reason(flow) or DURATION
-        if reason != DURATION and recorder.times[-1] < flow.elapsed_time:
+        if config.stop.end_reason(flow) != DURATION and recorder.times[-1] < flow.elapsed_time:
             recorder.record()  # the step a criterion ended the run at
-        recorder.mark_end(reason, config.stop)
+        end = recorder.mark_end(config.stop)
         if checkpoint is not None:
             save()
         wall = time.perf_counter() - start
     summary = summarize(grid, flow, released, outflow_at_node=tracker.at_node)
-    moving_volume, moving_speed = flow.moving_material()
     summary.update(wall_time=wall, at_rest=flow.at_rest, came_to_rest=flow.came_to_rest,
-                   end_reason=reason, stop_criteria=config.stop.describe(), reprojected=reprojected,
-                   moving_volume=moving_volume, moving_max_speed=moving_speed,
-                   resumed_from=resumed_from, files=[])  # fmt: skip
+                   reprojected=reprojected, resumed_from=resumed_from, files=[],
+                   **{name: end[name] for name in END_SUMMARY})  # fmt: skip
     if output_dir is not None:
         summary["files"] = [Path(recorder.path), checkpoint, *write_maps(recorder, folder, config)]
     return summary

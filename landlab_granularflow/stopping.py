@@ -164,6 +164,10 @@ class StopCriteria:
                 return name
         return None
 
+    def end_reason(self, flow):
+        """Why a run of ``flow`` that has ended did so: :meth:`reason`, or :data:`DURATION`."""
+        return self.reason(flow) or DURATION
+
     def describe(self):
         """The criteria in words, for summaries and file attributes."""
         words = ["rest"] if self.rest else []

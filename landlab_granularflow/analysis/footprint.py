@@ -22,8 +22,6 @@ from landlab import RasterModelGrid
 from ..io.runfile import RUN_MAPS
 from ..io.runfile import check_same_grid
 from ..io.runfile import open_run
-from ..io.runfile import run_crs
-from ..io.runfile import run_extent
 from ..io.runfile import run_georeference
 from ..io.vector import VECTOR_SUFFIXES
 from ..io.vector import in_crs
@@ -236,9 +234,9 @@ def _polygon_footprint(polygon, ds, name):
     """Nodes of the run's grid inside the polygon(s), reprojected to the run's CRS if need be."""
     if isinstance(polygon, (str, os.PathLike)):
         polygon = read_vector_file(polygon)
-    polygon = in_crs(polygon, run_crs(ds), extent=run_extent(ds), where=f"polygon {name}",
-                     of="the run")  # fmt: skip
     reference = run_georeference(ds)
+    polygon = in_crs(polygon, reference.crs, extent=reference.extent, where=f"polygon {name}",
+                     of="the run")  # fmt: skip
     grid = RasterModelGrid(reference.shape, xy_spacing=reference.xy_spacing,
                            xy_of_lower_left=reference.xy_of_lower_left)  # fmt: skip
     inside = nodes_in_polygon(grid, polygon).reshape(reference.shape)

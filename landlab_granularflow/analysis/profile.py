@@ -22,8 +22,7 @@ import xarray as xr
 
 from ..io.runfile import RUN_MAPS
 from ..io.runfile import open_run
-from ..io.runfile import run_crs
-from ..io.runfile import run_extent
+from ..io.runfile import run_georeference
 from .geometry import read_path
 
 #: Default runout thresholds, in the units of each map: 1 kPa, 10 cm, 1 m/s.
@@ -360,7 +359,8 @@ def _located(run, path):
     """The run, its path as a Polyline and the path coordinates of its nodes (a Dataset)."""
     ds = open_run(run)
     line = read_path(path)
-    line = line.in_crs(run_crs(ds), extent=run_extent(ds), of="the run")
+    reference = run_georeference(ds)
+    line = line.in_crs(reference.crs, extent=reference.extent, of="the run")
     x, y = ds["x"].values, ds["y"].values
     half = 0.5 * np.array([float(ds.attrs["grid_dx"]), float(ds.attrs["grid_dy"])])
     low = np.array([x[0], y[0]]) - half

@@ -11,7 +11,6 @@ from .. import runner
 from ..driver import advance
 from ..driver import output_times
 from ..io.schema import HAZARD_VARIABLES
-from ..stopping import DURATION
 from .dataset import SUMMARY_VARIABLES
 from .dataset import base_dataset
 from .dataset import combine
@@ -76,7 +75,7 @@ def run_member(member, *, maps=MEMBER_MAPS, numba_threads=1):
         released = _scale_release(grid, released, member)
         _advance(flow, member.config)
         summary = runner.summarize(grid, flow, released)
-        summary["end_reason"] = member.config.stop.reason(flow) or DURATION
+        summary["end_reason"] = member.config.stop.end_reason(flow)
         summary["at_rest"] = flow.at_rest
         summary["came_to_rest"] = math.nan if flow.came_to_rest is None else flow.came_to_rest
         fields = {**HAZARD_VARIABLES, "final_depth": "granular_flow__depth"}

@@ -63,6 +63,12 @@ class Georeference:
         return self.xy_of_lower_left[1] + self.xy_spacing[1] * np.arange(self.shape[0])
 
     @property
+    def extent(self):
+        """``(x_min, y_min, x_max, y_max)`` of the nodes, CRS units."""
+        x, y = self.x, self.y
+        return (float(x[0]), float(y[0]), float(x[-1]), float(y[-1]))
+
+    @property
     def transform(self):
         """GDAL geotransform of the north-up raster, top row first.
 

@@ -421,26 +421,31 @@ class Recorder:
         """
         return write_run(self.to_dataset(), path, complevel=complevel)
 
-    def mark_end(self, reason, criteria):
+    def mark_end(self, criteria):
         """Record in the file's attributes that the run ended now, and why.
 
         Parameters
         ----------
-        reason : str
-            The criterion that ended it (see
-            :meth:`~landlab_granularflow.stopping.StopCriteria.reason`), or
-            ``"duration"``.
-        criteria : StopCriteria or None
+        criteria : StopCriteria
             The criteria the run was given.
+
+        Returns
+        -------
+        dict
+            The attributes: ``end_reason`` (see
+            :meth:`~landlab_granularflow.stopping.StopCriteria.end_reason`),
+            ``end_time`` (s), ``stop_criteria`` (in words), ``moving_volume``
+            (m^3) and ``moving_max_speed`` (m/s).
         """
         volume, speed = self._flow.moving_material()
         self._end = {
-            "end_reason": reason,
+            "end_reason": criteria.end_reason(self._flow),
             "end_time": self._flow.elapsed_time,
-            "stop_criteria": "none (the duration)" if criteria is None else criteria.describe(),
+            "stop_criteria": criteria.describe(),
             "moving_volume": volume,
             "moving_max_speed": speed,
         }
+        return dict(self._end)
 
     def publish(self):
         """Publish the frames recorded so far at :attr:`path` (see the module docstring).
@@ -533,9 +538,7 @@ class Recorder:
 
     def _append_last_frame(self):
         """Write the last frame and its series into the working copy (opened if closed)."""
-        if self._open is None:
-            self._open = netCDF4.Dataset(self._working, "a")
-        nc = self._open
+        nc = self._working_copy()
         index = len(self._times) - 1
         nc["time"][index] = self._times[index]
         for field in self._fields:
@@ -543,11 +546,15 @@ class Recorder:
         for name, values in self._series.items():
             nc[name][index] = values[index]
 
-    def _finish_working_copy(self):
-        """Write the maps and attributes of now into the working copy, and close it."""
+    def _working_copy(self):
+        """The working copy, opened to be appended to if it is closed."""
         if self._open is None:
             self._open = netCDF4.Dataset(self._working, "a")
-        nc, self._open = self._open, None
+        return self._open
+
+    def _finish_working_copy(self):
+        """Write the maps and attributes of now into the working copy, and close it."""
+        nc, self._open = self._working_copy(), None
         with nc:
             for name, (_, values, _) in map_variables(self._flow.grid, {}, self._elevation).items():
                 nc[name][:] = values

@@ -164,19 +164,7 @@ def check_same_grid(first, second, names=("a", "b")):
     check_crs(run_crs(first), run_crs(second), names)
 
 
-def run_extent(ds):
-    """``(x_min, y_min, x_max, y_max)`` of a run's nodes, m.
-
-    Examples
-    --------
-    >>> run_extent(xr.Dataset(coords={"x": [0.0, 2.0, 4.0], "y": [1.0, 3.0]}))
-    (0.0, 1.0, 4.0, 3.0)
-    """
-    x, y = ds["x"].values, ds["y"].values
-    return (float(x.min()), float(y.min()), float(x.max()), float(y.max()))
-
-
-def check_crs(found, expected, names, *, extent=None):
+def check_crs(found, expected, names):
     """Raise a one-line ValueError if two known CRSs differ; None matches anything.
 
     Parameters
@@ -185,10 +173,6 @@ def check_crs(found, expected, names, *, extent=None):
         The CRS strings.
     names : tuple of str
         What has each CRS, for the message.
-    extent : tuple of float, optional
-        ``(x_min, y_min, x_max, y_max)`` in ``expected``'s coordinates, where
-        positions must agree (see
-        :func:`~landlab_granularflow.io.georeference.same_crs`).
 
     Examples
     --------
@@ -198,7 +182,7 @@ def check_crs(found, expected, names, *, extent=None):
     ...
     ValueError: CRS mismatch: the path is in EPSG:2056, the run in EPSG:21781; reproject one of them
     """
-    if found is None or expected is None or same_crs(expected, found, extent=extent):
+    if found is None or expected is None or same_crs(found, expected):
         return
     raise ValueError(
         f"CRS mismatch: {names[0]} is in {short_crs(found)}, {names[1]} in {short_crs(expected)}; "

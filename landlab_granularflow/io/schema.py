@@ -165,11 +165,8 @@ def run_series(flow):
 
     The volumes of :func:`volume_budget` (m3), then :data:`MOTION_SERIES`.
     """
-    return {
-        **volume_budget(flow),
-        "kinetic_energy": flow.kinetic_energy,
-        "momentum": flow.momentum,
-    }
+    # Each motion series is the component's property of the same name.
+    return {**volume_budget(flow), **{name: getattr(flow, name) for name in MOTION_SERIES}}
 
 
 def volume_budget(flow):

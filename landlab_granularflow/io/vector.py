@@ -251,15 +251,13 @@ def reprojected(geojson, source, target):
         return [moved(part) for part in coordinates]
 
     def copy(item):
+        if isinstance(item, list):  # the features of a collection, or its geometries
+            return [copy(part) for part in item]
         if not isinstance(item, Mapping):
             return item
         out = {key: copy(value) for key, value in item.items() if key not in ("crs", "coordinates")}
         if "coordinates" in item:
             out["coordinates"] = moved(item["coordinates"])
-        if "features" in item:
-            out["features"] = [copy(feature) for feature in item["features"]]
-        if "geometries" in item:
-            out["geometries"] = [copy(geometry) for geometry in item["geometries"]]
         return out
 
     result = copy(geojson)

@@ -164,9 +164,8 @@ def _polygon_source(polygon):
 
 def _in_grid_crs(grid, polygon, where):
     """The polygon in the grid's CRS (see :func:`~landlab_granularflow.io.vector.in_crs`)."""
-    extent = (grid.x_of_node.min(), grid.y_of_node.min(), grid.x_of_node.max(),
-              grid.y_of_node.max())  # fmt: skip
-    return in_crs(polygon, georeference_of(grid).crs, extent=extent, where=where, of="the DEM")
+    reference = georeference_of(grid)
+    return in_crs(polygon, reference.crs, extent=reference.extent, where=where, of="the DEM")
 
 
 def _thickness_of_features(grid, polygon, attribute, where):

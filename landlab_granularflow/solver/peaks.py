@@ -6,6 +6,7 @@ from dataclasses import field
 import numpy as np
 
 from . import _kernels as kernels
+from .erosion import moving_cells
 
 
 @dataclass
@@ -90,6 +91,26 @@ class HazardPeaks:
         self.peak_kinetic_energy = max(self.peak_kinetic_energy, self.kinetic_energy)
         self.peak_momentum = max(self.peak_momentum, self.momentum)
 
+    def moving_material(self, solver):
+        """Volume (m^3) and largest 3-D speed (m/s) of the material that moves now.
+
+        A node moves where its velocity is not zero: friction holds the rest
+        (static cells and residual films have exactly zero velocity). The
+        nodes are those :func:`.erosion.moving_cells` lists.
+        """
+        n_nodes = solver.thickness.size
+        nodes = np.empty(n_nodes, dtype=np.intp)
+        thickness, speed, cosine = (np.empty(n_nodes) for _ in range(3))
+        rows = solver.terrain.rows
+        count = moving_cells(
+            solver.segments, solver.u, solver.v, solver.kind, rows[kernels.SLOPE_X],
+            rows[kernels.SLOPE_Y], rows[kernels.COSINE], solver.thickness, nodes, thickness,
+            speed, cosine,
+        )  # fmt: skip
+        if not count:
+            return 0.0, 0.0
+        return float(np.sum(thickness[:count]) * self.cell_area), float(speed[:count].max())
+
     def totals(self):
         """The totals and their peaks by name, for a snapshot (see :meth:`set_totals`)."""
         return {name: getattr(self, name) for name in TOTALS}
@@ -103,18 +124,3 @@ class HazardPeaks:
 #: The totals of :class:`HazardPeaks` that a restart keeps.
 TOTALS = ("kinetic_energy", "momentum", "peak_kinetic_energy", "peak_momentum")
 
-
-def moving_material(solver, cell_area):
-    """Volume (m^3) and largest 3-D speed (m/s) of the material that moves.
-
-    A node moves where its velocity is not zero: friction holds the rest
-    (static cells and residual films have exactly zero velocity).
-    """
-    table = solver.terrain.table
-    u, v = solver.u, solver.v
-    n_nodes = u.size  # the table's rows are padded beyond the nodes
-    w = u * table[kernels.SLOPE_X, :n_nodes] + v * table[kernels.SLOPE_Y, :n_nodes]
-    speed = np.sqrt(u * u + v * v + w * w)
-    moving = (solver.kind == kernels.ACTIVE) & (solver.thickness > 0.0) & (speed > 0.0)
-    volume = float(np.sum(solver.thickness[moving]) * cell_area)
-    return volume, float(speed[moving].max()) if moving.any() else 0.0
